@@ -7,7 +7,9 @@
 #include "cli/commands.h"
 #include "cli/common.h"
 #include "io/result_file.h"
+#include "io/brdf_spectral.h"
 #include "io/rtable_spectral.h"
+#include "io/scene_spectral.h"
 #include "io/scene.h"
 #include "plan/grid4d_job.h"
 
@@ -44,6 +46,8 @@ Action add_grid_command(CLI::App& app) {
     if (opt->phi_step > 0) scene.brdf->phi_step_deg = opt->phi_step;
     if (!scene.rtable) scene.rtable = RTableRequest{};
     if (opt->threads >= 0) scene.threads = opt->threads;
+    if (scene_has_spectral_index(scene))
+      throw BadInput("grid: BRDF grids are not available with a spectral surface.n or surface.k (use roadbrdf rtable)");
     require_writable_output(opt->output);
     if (opt->force_4d || needs_4d_grid(scene)) {
       // The 3D defaults (0.5 deg, 1 deg) would make a 4D grid of 4.2e9 cells (50 GB): steps the scene and the
@@ -71,6 +75,7 @@ Action add_grid_command(CLI::App& app) {
     Provenance prov{job.effects, scene.tolerance, job.threads, std::chrono::duration<double>(t1 - t0).count()};
     write_result_file(opt->output, scene, *job.model, job.rtables, &*job.brdf, prov, [&](const h5::Group& root) {
       if (wants_spectral_rtable(scene)) write_spectral_rtables(root, scene, job.rtables);
+      if (wants_spectral_brdf(scene)) write_spectral_brdf(root, scene);
     });
     const double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     const double cells = static_cast<double>(job.brdf->axes.cells());

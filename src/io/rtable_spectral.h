@@ -1,7 +1,12 @@
 #pragma once
-// /rtable/spectral (outputs.rtable.spectral with a spectral surface.alpha_v): the r-table at each wavelength of
-// the alpha_v spectrum. r is linear in alpha_v, r = rough + alpha_v * (volume per unit alpha_v), so the tables
-// follow from the photometric one exactly: r(lambda) = rough + volume * alpha_v(lambda) / alpha_v,eff.
+// /rtable/spectral (outputs.rtable.spectral in a spectral scene): the r-table per wavelength, and the photometric
+// weight of each wavelength, so that /rtable/r = sum_lambda weight(lambda) r(lambda) (to rounding).
+//
+//  - alpha_v(lambda) only: r is linear in alpha_v, r = rough + alpha_v * (volume per unit alpha_v), so the tables
+//    at the wavelengths of the alpha_v spectrum follow from the photometric one exactly:
+//    r(lambda) = rough + volume * alpha_v(lambda) / alpha_v,eff.
+//  - n(lambda) or k(lambda): the model was evaluated at each wavelength (plan/spectral_job.h); those tables are
+//    written as computed.
 #include <vector>
 
 #include "grids/rtable.h"
@@ -10,12 +15,25 @@
 
 namespace rb {
 
-// True if the scene asks for spectral r-tables and has a spectral alpha_v.
+// The model evaluated per wavelength (a spectral n or k; plan/spectral_job.h computes it).
+struct SpectralRTables {
+  std::vector<double> wavelength_nm;  // the evaluated wavelengths, strictly increasing
+  std::vector<double> weight;         // photometric weights: photometric table = sum weight * table (sum = 1)
+  std::vector<double> n, k, alpha_v;  // the model's inputs at each wavelength
+  std::vector<std::vector<RTable>> tables;  // [wavelength][observation angle], the job's angles
+  double step_nm = 5;                 // the wavelength step chosen (20, 10 or 5 nm; plus the given nodes)
+  double error_estimate = 0;          // estimated relative error of the photometric r from the step (see job)
+  int distinct_models = 0;            // distinct (n, k, alpha_v): what was actually computed
+};
+
+// True if the scene asks for spectral r-tables (outputs.rtable.spectral) and something in it is spectral.
 bool wants_spectral_rtable(const Scene& scene);
 
 // Writes /rtable/spectral under root (the /rtable group and its scales must exist). Requires
-// wants_spectral_rtable(scene) and the scene's effective alpha_v > 0 (otherwise the volume per unit alpha_v is
-// unknown from the tables; then nothing is written and false is returned).
-bool write_spectral_rtables(const h5::Group& root, const Scene& scene, const std::vector<RTable>& tables);
+// wants_spectral_rtable(scene). `per_wavelength` is the job's per-wavelength evaluation: required when the scene
+// has a spectral n or k, ignored otherwise. With alpha_v(lambda) only, the volume per unit alpha_v must be
+// known, i.e. alpha_v,eff > 0; otherwise nothing is written and false is returned.
+bool write_spectral_rtables(const h5::Group& root, const Scene& scene, const std::vector<RTable>& tables,
+                            const SpectralRTables* per_wavelength = nullptr);
 
 }  // namespace rb

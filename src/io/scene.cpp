@@ -221,7 +221,14 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
   scene.name = j.value("name", std::string("unnamed"));
   if (!j.contains("surface")) throw SceneError(origin + ": surface: missing (required: surface with n and s)");
   const auto& s = j["surface"];
-  scene.surface.ior = {s["n"].get<double>(), get_or(s, "k", 0.0)};
+  // n and k may be spectra (io/scene_spectral.h): the scalar index is then their photometric average.
+  scene.spectral = scene_spectral_surface(j, origin);
+  {
+    const SpectralSurface* sp = scene.spectral.get();
+    const double n = sp && sp->n ? photometric_average(*sp->n, sp->source) : s["n"].get<double>();
+    const double k = sp && sp->k ? photometric_average(*sp->k, sp->source) : get_or(s, "k", 0.0);
+    scene.surface.ior = {n, k};
+  }
   std::optional<double> surface_s;
   if (s.contains("s")) surface_s = s["s"].get<double>();
   if (s.contains("slopes")) {
@@ -261,6 +268,15 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
   scene.threads = j.value("threads", 0);
   scene.seed = j.value("seed", 1ULL);
   scene.second_order = parse_second_order(j, scene.seed);
+  if (scene_has_spectral_index(scene)) {
+    // Not (yet) evaluated per wavelength: say so rather than silently use the averaged index.
+    if (scene.second_order.enabled)
+      throw SceneError(origin + ": accuracy.second_order: not available with a spectral surface.n or surface.k "
+                                "(allowed: scalar n and k, or no second order)");
+    if (scene.slopes && !scene.slopes->is_isotropic())
+      throw SceneError(origin + ": surface.slopes: anisotropic slopes are not available with a spectral surface.n "
+                                "or surface.k (allowed: isotropic slopes, or scalar n and k)");
+  }
   return scene;
 }
 

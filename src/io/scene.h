@@ -16,6 +16,8 @@
 
 namespace rb {
 
+struct SpectralSurface;  // io/scene_spectral.h
+
 struct SceneError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
@@ -40,6 +42,9 @@ struct Scene {
   double tolerance = 1e-6;
   int threads = 0;
   unsigned long long seed = 1;
+  // The spectral inputs (io/scene_spectral.h): null when nothing in the scene is spectral. With a spectral n or k,
+  // surface.ior holds their photometric averages (for /surface only; results use the spectra).
+  std::shared_ptr<const SpectralSurface> spectral;
   SecondOrderSettings second_order;  // accuracy.second_order (off unless enabled); its seed is `seed`
   nlohmann::json source;  // the scene as given (after defaults), for provenance
 };

@@ -1,10 +1,18 @@
 #include "io/scene_spectral.h"
 
+#include <cmath>
+
+#include <fmt/format.h>
+
 #include "io/scene.h"
 
 namespace rb {
 
 namespace {
+// Wavelengths of index spectra: the near UV to the near infrared, where tabulated optical constants of road
+// materials and metals are usually given; the photometric sums read 380..780 nm only.
+constexpr double kIndexLambdaMin = 300.0, kIndexLambdaMax = 2500.0;
+
 Spectrum spectrum_from_json(const nlohmann::json& j, const std::string& where) {
   Spectrum s;
   s.wavelength_nm = j.at("wavelength_nm").get<std::vector<double>>();
@@ -13,7 +21,53 @@ Spectrum spectrum_from_json(const nlohmann::json& j, const std::string& where) {
   if (!problem.empty()) throw SceneError(where + ": " + problem);
   return s;
 }
+
+// A spectrum of surface.n or surface.k, every constraint checked with one message naming the field.
+Spectrum index_spectrum_from_json(const nlohmann::json& j, const std::string& where, double min_value,
+                                  const char* what) {
+  Spectrum s;
+  s.wavelength_nm = j.at("wavelength_nm").get<std::vector<double>>();
+  s.value = j.at("value").get<std::vector<double>>();
+  if (s.wavelength_nm.size() != s.value.size())
+    throw SceneError(fmt::format("{}: {} wavelengths but {} values (allowed: the same length)", where,
+                                 s.wavelength_nm.size(), s.value.size()));
+  if (s.value.empty()) throw SceneError(where + ": empty spectrum (allowed: at least one sample)");
+  for (size_t i = 0; i < s.value.size(); ++i) {
+    const double l = s.wavelength_nm[i], v = s.value[i];
+    if (!(std::isfinite(l) && l >= kIndexLambdaMin && l <= kIndexLambdaMax))
+      throw SceneError(fmt::format("{}.wavelength_nm[{}] = {}: out of range (allowed: {} <= wavelength <= {} nm)",
+                                   where, i, l, kIndexLambdaMin, kIndexLambdaMax));
+    if (i > 0 && !(l > s.wavelength_nm[i - 1]))
+      throw SceneError(fmt::format("{}.wavelength_nm[{}] = {}: not above the previous {} (allowed: strictly "
+                                   "increasing wavelengths)", where, i, l, s.wavelength_nm[i - 1]));
+    if (!(std::isfinite(v) && v >= min_value && v <= 100.0))
+      throw SceneError(fmt::format("{}.value[{}] = {}: out of range (allowed: {} {} <= value <= 100)", where, i, v,
+                                   what, min_value));
+  }
+  return s;
+}
 }  // namespace
+
+bool scene_is_spectral(const Scene& scene) { return scene.spectral != nullptr; }
+bool scene_has_spectral_index(const Scene& scene) { return scene.spectral && scene.spectral->index_is_spectral(); }
+
+std::shared_ptr<const SpectralSurface> scene_spectral_surface(const nlohmann::json& j, const std::string& origin) {
+  if (!j.contains("surface")) return nullptr;
+  const auto& s = j["surface"];
+  auto sp = std::make_shared<SpectralSurface>();
+  if (s.contains("n") && s["n"].is_object())
+    sp->n = index_spectrum_from_json(s["n"], origin + ": surface.n", 1.0, "refractive index n >=");
+  if (s.contains("k") && s["k"].is_object())
+    sp->k = index_spectrum_from_json(s["k"], origin + ": surface.k", 0.0, "extinction coefficient k >=");
+  if (s.contains("alpha_v") && s["alpha_v"].is_object()) {
+    std::optional<Spectrum> a;
+    scene_alpha_v(j, origin, &a);
+    sp->alpha_v = std::move(a);
+  }
+  if (!sp->n && !sp->k && !sp->alpha_v) return nullptr;
+  sp->source = scene_light_source(j, origin);
+  return sp;
+}
 
 Spectrum scene_light_source(const nlohmann::json& j, const std::string& origin) {
   if (!j.contains("lighting") || !j["lighting"].contains("source")) return cie_illuminant_a();

@@ -68,4 +68,29 @@ double photometric_average(const Spectrum& x, const Spectrum& source) {
   return x0 + num / den;
 }
 
+std::vector<double> photometric_weights(const std::vector<double>& x, const Spectrum& source) {
+  const Spectrum& v = photopic_v_lambda();
+  std::vector<double> w(x.size(), 0.0);
+  double den = 0;
+  for (size_t k = 0; k < v.wavelength_nm.size(); ++k) {
+    const double l = v.wavelength_nm[k], sv = source.at(l) * v.value[k];
+    den += sv;
+    // The hat functions of linear interpolation at l: all weight on one end beyond the samples, else shared by
+    // the two samples around l in proportion to the distance (an exact hit gives the sample all of it).
+    if (l <= x.front()) {
+      w.front() += sv;
+    } else if (l >= x.back()) {
+      w.back() += sv;
+    } else {
+      size_t j = 1;
+      while (x[j] < l) ++j;
+      const double t = (l - x[j - 1]) / (x[j] - x[j - 1]);
+      w[j - 1] += (1.0 - t) * sv;
+      w[j] += t * sv;
+    }
+  }
+  for (double& wj : w) wj /= den;
+  return w;
+}
+
 }  // namespace rb

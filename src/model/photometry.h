@@ -35,4 +35,13 @@ Spectrum cie_illuminant_a();
 // there). Requires sum S V > 0.
 double photometric_average(const Spectrum& x, const Spectrum& source);
 
+// The photometric weights of a sampled quantity: for strictly increasing sample wavelengths x_j, the W_j with
+//   photometric_average(f, source) = sum_j W_j f_j
+// for the function f that interpolates the values f_j linearly between the samples (flat beyond the ends, as
+// Spectrum::at). W_j >= 0 and sum W_j = 1 (to rounding). When the samples include every node of V(lambda)'s
+// grid the W_j are S V / sum S V at the nodes and 0 elsewhere: the photometric sum itself, no interpolation.
+// This is how a quantity that is not linear in the spectral inputs (r with n(lambda)) is weighted from a few
+// evaluations. Requires sum S V > 0 and at least one sample.
+std::vector<double> photometric_weights(const std::vector<double>& sample_nm, const Spectrum& source);
+
 }  // namespace rb

@@ -4,6 +4,9 @@
 #include <chrono>
 #include <omp.h>
 
+#include "io/scene_spectral.h"
+#include "plan/spectral_job.h"
+
 namespace rb {
 
 namespace {
@@ -38,6 +41,10 @@ void add_second_order_to_grid(const Scene& scene, JobResult& out) {
 
 JobResult run_job(const Scene& scene, const ProgressFn& progress) {
   JobResult out;
+  // Fail before any work: the photometric grid of a spectral index is not separable like the volume factors.
+  if (scene.brdf && scene_has_spectral_index(scene))
+    throw SceneError("outputs.brdf: the BRDF grid is not available with a spectral surface.n or surface.k (allowed: "
+                     "outputs.rtable, or scalar n and k)");
   out.threads = scene.threads > 0 ? scene.threads : omp_get_max_threads();
   omp_set_num_threads(out.threads);
   out.model = make_model(scene);
@@ -52,6 +59,7 @@ JobResult run_job(const Scene& scene, const ProgressFn& progress) {
   out.effects.push_back("rough");
   if (scene.surface.alpha_v > 0) out.effects.push_back("volume");
   if (scene.surface.alpha_s > 0) out.effects.push_back("specular_albedo");
+  if (scene_is_spectral(scene)) out.effects.push_back("spectral");  // nothing spectral is computed otherwise
 
   {
     // Every result file carries the r-table (the product); at 1 deg when the scene asks only for grids.
@@ -60,7 +68,12 @@ JobResult run_job(const Scene& scene, const ProgressFn& progress) {
     // One table per distinct angle, in increasing order (the file's angle axis is a strictly increasing scale).
     std::sort(angles.begin(), angles.end());
     angles.erase(std::unique(angles.begin(), angles.end()), angles.end());
-    for (size_t a = 0; a < angles.size(); ++a) {
+    if (scene_has_spectral_index(scene)) {  // n(lambda), k(lambda): the model per wavelength, then weighted
+      if (progress) progress("rtable (spectral)", 0.0);
+      out.spectral_rtables = compute_spectral_rtables(scene, angles, out.threads);
+      out.rtables = photometric_rtables(*out.spectral_rtables);
+    }
+    for (size_t a = 0; a < angles.size() && !out.spectral_rtables; ++a) {
       if (progress) progress("rtable", static_cast<double>(a) / angles.size());
       out.rtables.push_back(scene.second_order.enabled ? rtable_with_second_order(scene, out, angles[a])
                                                        : compute_rtable(*out.model, out.rho_surf, angles[a]));

@@ -12,6 +12,7 @@
 #include "grids/rtable.h"
 #include "grids/second_order.h"
 #include "integrate/rho_surf.h"
+#include "io/rtable_spectral.h"
 #include "io/scene.h"
 #include "model/embrechts.h"
 
@@ -25,6 +26,8 @@ struct JobResult {
   RhoSurfTable rho_surf;
   std::vector<RTable> rtables;  // one per observation angle, in the scene's order
   std::optional<BrdfGrid> brdf;
+  // A spectral n or k (plan/spectral_job.h): the tables per wavelength; rtables are then their photometric sum.
+  std::optional<SpectralRTables> spectral_rtables;
   std::vector<std::string> effects;  // what was simulated, for the provenance
   double rho_surf_seconds = 0, rtable_seconds = 0, brdf_seconds = 0;
   SecondOrderAlbedoCurve rho_surf_second_order;  // A a_2(theta) added to rho_surf (zero when second order is off)

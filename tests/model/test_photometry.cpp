@@ -57,3 +57,30 @@ TEST_CASE("A flat alpha_v(lambda) gives exactly the scalar; the weighting is lin
   // Under A (red-rich) a red-rising alpha_v weighs more than under a blue LED.
   CHECK(photometric_average(x, a) > photometric_average(x, led));
 }
+
+TEST_CASE("photometric_weights: the V grid itself gives S V / sum S V; a linear quantity is weighted exactly") {
+  const Spectrum a = cie_illuminant_a();
+  const Spectrum& v = photopic_v_lambda();
+  const std::vector<double> w = photometric_weights(v.wavelength_nm, a);
+  double den = 0, sum = 0;
+  for (size_t k = 0; k < v.value.size(); ++k) den += a.value[k] * v.value[k];
+  for (size_t k = 0; k < v.value.size(); ++k) {
+    CHECK(w[k] == doctest::Approx(a.value[k] * v.value[k] / den).epsilon(1e-14));
+    sum += w[k];
+  }
+  CHECK(sum == doctest::Approx(1.0).epsilon(1e-14));
+  // Coarse, irregular samples of a function linear in lambda (its interpolant is the function itself on
+  // [first, last], and it is constant beyond where we make it constant): the weights must reproduce the sum.
+  const std::vector<double> x{380, 433, 500, 512.5, 640, 780};
+  auto f = [](double l) { return 2.0 - 0.003 * l; };
+  std::vector<double> fx;
+  for (double l : x) fx.push_back(f(l));
+  const std::vector<double> wx = photometric_weights(x, a);
+  double weighted = 0;
+  for (size_t j = 0; j < x.size(); ++j) {
+    CHECK(wx[j] >= 0.0);
+    weighted += wx[j] * fx[j];
+  }
+  Spectrum fs{{380, 780}, {f(380), f(780)}};
+  CHECK(weighted == doctest::Approx(photometric_average(fs, a)).epsilon(1e-13));
+}

@@ -1,0 +1,148 @@
+#!/usr/bin/python3
+"""Spectral output read with h5py (an independent reader): /brdf/spectral and /rtable/spectral weighted with
+V(lambda) (read from data/cie here) and illuminant A (Planck's law written here) reproduce the photometric
+/brdf/q and /rtable/r; a scene with nothing spectral has no spectral group and no "spectral" effect.
+
+usage: test_spectral_file.py ROADBRDF_BINARY SOURCE_DIR
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+import h5py
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(__file__))
+from check_layout import check_layout  # noqa: E402
+
+passed = 0
+failed = 0
+
+
+def check(cond, what):
+    global passed, failed
+    if cond:
+        passed += 1
+    else:
+        failed += 1
+        print("FAILED:", what)
+
+
+binary, source = sys.argv[1], sys.argv[2]
+layout = json.load(open(os.path.join(source, "schemas", "output-layout.json")))
+v_table = np.loadtxt(os.path.join(source, "data", "cie", "photopic_v_lambda_5nm.csv"), delimiter=",", skiprows=1)
+v_l, v_v = v_table[:, 0], v_table[:, 1]
+
+
+def planck(lam_nm, t=2856.0):
+    return lam_nm ** -5.0 / np.expm1(1.438776877e7 / (lam_nm * t))
+
+
+w_a = planck(v_l) * v_v
+w_a /= w_a.sum()
+
+
+def photometric(f_of_lambda):
+    """sum f S V / sum S V over V's grid for illuminant A."""
+    return float(np.sum(f_of_lambda(v_l) * w_a))
+
+
+def hat_weights(x):
+    """Weights of the linear interpolant of samples at x (flat beyond the ends), by interpolating unit vectors."""
+    return np.array([photometric(lambda l, j=j: np.interp(l, x, np.eye(len(x))[j])) for j in range(len(x))])
+
+
+def run(args):
+    r = subprocess.run([binary] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if r.returncode != 0:
+        print(r.stdout, r.stderr)
+    return r.returncode
+
+
+def effects(f):
+    return json.loads(f["provenance"].attrs["effects"])
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    # 1. alpha_v(lambda) with a 3D grid: q(lambda) stored as one volume scale per wavelength.
+    lam = [400.0, 470.0, 560.0, 650.0, 720.0]
+    alpha = [0.05, 0.12, 0.3, 0.22, 0.4]
+    scene = {"surface": {"n": 1.5, "s": 0.7, "alpha_v": {"wavelength_nm": lam, "value": alpha}},
+             "outputs": {"rtable": {"observation_angles_deg": [1, 4], "spectral": True},
+                         "brdf": {"theta_step_deg": 10, "phi_step_deg": 30, "spectral": True}}}
+    path = os.path.join(tmp, "alpha.json")
+    json.dump(scene, open(path, "w"))
+    out = os.path.join(tmp, "alpha.h5")
+    check(run(["grid", path, "-o", out, "--quiet"]) == 0, "grid with spectral alpha_v runs")
+    with h5py.File(out, "r") as f:
+        check(check_layout(out, layout) == [], "layout of the alpha_v spectral file: %s" % check_layout(out, layout))
+        g = f["brdf/spectral"]
+        check(np.array_equal(g["wavelength_nm"][...], lam), "wavelength axis = the alpha_v spectrum's")
+        check(h5py.h5ds.is_scale(g["wavelength_nm"].id), "wavelength_nm is a dimension scale")
+        check(g["volume_scale"].dims[0][0].name == "/brdf/spectral/wavelength_nm", "volume_scale's scale attached")
+        eff = photometric(lambda l: np.interp(l, lam, alpha))
+        check(abs(f["surface"].attrs["alpha_v"] - eff) <= 1e-13 * eff, "alpha_v,eff = sum alpha S V / sum S V")
+        q = f["brdf/q"][...]
+        vol = f["brdf/terms/volume"][...]
+        scale = g["volume_scale"][...]
+        check(np.allclose(scale, np.array(alpha) / eff, rtol=1e-14, atol=0), "volume_scale = alpha_v / alpha_v,eff")
+        # q(lambda) per wavelength from the stored decomposition; weighted photometrically it must give q.
+        q_lam = q[None] + (scale[:, None, None, None] - 1.0) * vol[None]
+        # (a) with weights computed here (interpolate q(lambda) to V's grid, weight by A V)
+        w_here = hat_weights(np.array(lam))
+        q_phot = np.tensordot(w_here, q_lam, axes=1)
+        err = np.max(np.abs(q_phot - q) / np.maximum(np.abs(q), 1e-300))
+        check(err <= 1e-12, "V-weighted spectral q reproduces /brdf/q (max rel err %g)" % err)
+        # (b) with the file's weights
+        check(np.allclose(g["weight"][...], w_here, rtol=1e-12, atol=1e-15), "the file's weights are the hat weights")
+        # The volume term per wavelength is alpha_v(lambda) times one angular function: independent of the writer.
+        vol_unit = vol / eff
+        check(np.allclose(q_lam[2] - (q - vol), alpha[2] * vol_unit, rtol=1e-12, atol=1e-300), "q_volume(560 nm)")
+        r_spec = f["rtable/spectral/r"][...]
+        r = f["rtable/r"][...]
+        r_phot = np.tensordot(f["rtable/spectral/weight"][...], r_spec, axes=1)
+        check(np.allclose(r_phot, r, rtol=1e-12, atol=1e-15), "sum weight r(lambda) = /rtable/r")
+        check("spectral" in effects(f), "effects list 'spectral'")
+
+    # 2. n(lambda), k(lambda): r per evaluated wavelength; the weights are those of the evaluated grid.
+    scene = {"surface": {"n": {"wavelength_nm": [380, 500, 650, 780], "value": [1.0, 1.1, 1.3, 1.5]},
+                         "k": {"wavelength_nm": [380, 500, 650, 780], "value": [6.0, 6.5, 7.8, 8.9]},
+                         "s": 0.7, "alpha_v": 0.1},
+             "accuracy": {"tolerance": 1e-3},
+             "outputs": {"rtable": {"observation_angles_deg": [1], "spectral": True}}}
+    path = os.path.join(tmp, "metal.json")
+    json.dump(scene, open(path, "w"))
+    out = os.path.join(tmp, "metal.h5")
+    check(run(["rtable", path, "-o", out, "--quiet"]) == 0, "rtable with spectral n, k runs")
+    with h5py.File(out, "r") as f:
+        check(check_layout(out, layout) == [], "layout of the n(lambda) file: %s" % check_layout(out, layout))
+        g = f["rtable/spectral"]
+        x = g["wavelength_nm"][...]
+        check(np.all(np.diff(x) > 0) and x[0] == 380 and x[-1] == 780, "evaluated wavelengths span 380..780 nm")
+        check(np.allclose(g["n"][...], np.interp(x, [380, 500, 650, 780], [1.0, 1.1, 1.3, 1.5]), rtol=1e-14),
+              "n at the evaluated wavelengths")
+        check(np.allclose(g["weight"][...], hat_weights(x), rtol=1e-12, atol=1e-15), "weights = hat weights on the grid")
+        r_phot = np.tensordot(g["weight"][...], g["r"][...], axes=1)
+        check(np.allclose(r_phot, f["rtable/r"][...], rtol=1e-12, atol=1e-15), "sum weight r(lambda) = /rtable/r")
+        check(np.all(np.isfinite(g["r"][...])) and np.all(g["r"][...] >= 0), "spectral r finite, >= 0")
+        check("spectral" in effects(f), "effects list 'spectral'")
+
+    # 3. Nothing spectral: no spectral group, no "spectral" effect, even when spectral output is asked for.
+    scene = {"surface": {"n": 1.5, "s": 0.7, "alpha_v": 0.2},
+             "outputs": {"rtable": {"observation_angles_deg": [1], "spectral": True},
+                         "brdf": {"theta_step_deg": 15, "phi_step_deg": 45, "spectral": True}}}
+    path = os.path.join(tmp, "plain.json")
+    json.dump(scene, open(path, "w"))
+    for cmd in ("grid", "rtable"):
+        out = os.path.join(tmp, "plain_%s.h5" % cmd)
+        check(run([cmd, path, "-o", out, "--quiet"]) == 0, "%s of a non-spectral scene runs" % cmd)
+        with h5py.File(out, "r") as f:
+            names = []
+            f.visit(names.append)
+            check(not any("spectral" in n for n in names), "%s: no spectral group (%s)" % (cmd, names))
+            check("spectral" not in effects(f), "%s: effects %s without 'spectral'" % (cmd, effects(f)))
+
+print("%d passed, %d failed" % (passed, failed))
+sys.exit(1 if failed else 0)
