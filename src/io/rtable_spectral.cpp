@@ -57,10 +57,13 @@ bool write_spectral_rtables(const h5::Group& root, const Scene& scene, const std
         std::copy(s.tables[l][a].r.begin(), s.tables[l][a].r.end(), r.begin() + (l * na + a) * nc);
     write_group(root, s.wavelength_nm, s.weight, {{"n", &s.n}, {"k", &s.k}, {"alpha_v", &s.alpha_v}}, r, na);
     const h5::Group g = root.open_group("rtable").open_group("spectral");
-    g.set_attribute("method", std::string("model evaluated per wavelength (spectral n or k)"));
-    g.set_attribute("step_nm", s.step_nm);
+    g.set_attribute("method", std::string("spectral n or k: rough term computed at each wavelength, volume term "
+                                          "computed at volume_wavelength_nm and interpolated (cubic within the pieces between the given wavelengths)"));
+    g.set_attribute("volume_step_nm", s.volume_step_nm);
+    if (!s.volume_wavelength_nm.empty()) g.set_attribute("volume_wavelength_nm", s.volume_wavelength_nm);
     g.set_attribute("error_estimate", s.error_estimate);
     g.set_attribute("distinct_models", static_cast<std::int64_t>(s.distinct_models));
+    g.set_attribute("rho_surf_tables", static_cast<std::int64_t>(s.rho_surf_tables));
     return true;
   }
   std::optional<Spectrum> spec;

@@ -17,13 +17,17 @@ namespace rb {
 
 // The model evaluated per wavelength (a spectral n or k; plan/spectral_job.h computes it).
 struct SpectralRTables {
-  std::vector<double> wavelength_nm;  // the evaluated wavelengths, strictly increasing
-  std::vector<double> weight;         // photometric weights: photometric table = sum weight * table (sum = 1)
+  std::vector<double> wavelength_nm;  // V(lambda)'s nodes 380, 385, ..., 780 nm
+  std::vector<double> weight;         // photometric weights S V / sum S V: photometric table = sum weight * table
   std::vector<double> n, k, alpha_v;  // the model's inputs at each wavelength
-  std::vector<std::vector<RTable>> tables;  // [wavelength][observation angle], the job's angles
-  double step_nm = 5;                 // the wavelength step chosen (20, 10 or 5 nm; plus the given nodes)
-  double error_estimate = 0;          // estimated relative error of the photometric r from the step (see job)
-  int distinct_models = 0;            // distinct (n, k, alpha_v): what was actually computed
+  // [wavelength][observation angle], the job's angles: rough term computed there, volume term interpolated from
+  // volume_wavelength_nm (and exact Q0, Qd likewise).
+  std::vector<std::vector<RTable>> tables;
+  std::vector<double> volume_wavelength_nm;  // where rho_surf and the volume term were computed (empty: alpha_v = 0)
+  double volume_step_nm = 0;          // their step (20, 10 or 5 nm, plus the given nodes of n and k)
+  double error_estimate = 0;          // estimated relative error of the photometric r from that step (0 at 5 nm)
+  int distinct_models = 0;            // distinct (n, k) of the rough term
+  int rho_surf_tables = 0;            // distinct (n, k) of the volume term: rho_surf tables built
 };
 
 // True if the scene asks for spectral r-tables (outputs.rtable.spectral) and something in it is spectral.

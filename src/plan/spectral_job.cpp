@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <tuple>
+#include <utility>
 
 #include <omp.h>
 
@@ -13,116 +13,244 @@
 namespace rb {
 
 namespace {
-using ModelKey = std::tuple<double, double, double>;  // (n, k, alpha_v)
+using IndexKey = std::pair<double, double>;  // (n, k)
 
-// The photometric r of one level, [angle][cell].
-std::vector<std::vector<double>> weighted_r(const std::vector<const std::vector<RTable>*>& tables,
-                                            const std::vector<double>& weight) {
-  std::vector<std::vector<double>> out(tables.front()->size());
-  for (size_t a = 0; a < out.size(); ++a) {
-    out[a].assign((*tables.front())[a].r.size(), 0.0);
-    for (size_t j = 0; j < tables.size(); ++j)
-      for (size_t c = 0; c < out[a].size(); ++c) out[a][c] += weight[j] * (*tables[j])[a].r[c];
-  }
+// The tables of one index for the observation angles: with alpha_v = 0 (the rough term alone, no rho_surf) or
+// alpha_v = 1 (then volume is the term per unit alpha_v).
+std::vector<RTable> tables_for(const Scene& scene, const IndexKey& key, double alpha_v, const std::vector<double>& angles) {
+  SurfaceParams p = scene.surface;
+  p.ior = {key.first, key.second};
+  p.alpha_v = alpha_v;
+  const EmbrechtsModel model = scene.slopes ? EmbrechtsModel(p, scene.slopes) : EmbrechtsModel(p);
+  const RhoSurfTable rho = alpha_v > 0 ? RhoSurfTable(model, scene.tolerance) : RhoSurfTable();  // volume only
+  std::vector<RTable> out;
+  for (double a : angles) out.push_back(compute_rtable(model, rho, a));
   return out;
 }
 
-// Richardson estimate of the interpolation error of the finer level (second-order convergence).
-double estimated_error(const std::vector<std::vector<double>>& fine, const std::vector<std::vector<double>>& coarse) {
-  double worst = 0;
-  for (size_t a = 0; a < fine.size(); ++a) {
-    double m = 0;
-    for (double v : fine[a]) m = std::max(m, std::abs(v));
-    const double floor = std::max(1e-3 * m, 1e-300);
-    for (size_t c = 0; c < fine[a].size(); ++c)
-      worst = std::max(worst, std::abs(fine[a][c] - coarse[a][c]) / 3.0 / std::max(std::abs(fine[a][c]), floor));
+// Computes f(key) for the keys not in `done`, in parallel over keys (one thread each), and stores them.
+template <class F>
+void compute_missing(std::map<IndexKey, std::vector<RTable>>& done, const std::vector<IndexKey>& keys, int threads,
+                     const F& f) {
+  std::vector<IndexKey> todo;
+  for (const IndexKey& key : keys)
+    if (!done.count(key) && std::find(todo.begin(), todo.end(), key) == todo.end()) todo.push_back(key);
+  std::vector<std::vector<RTable>> computed(todo.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (int t = 0; t < static_cast<int>(todo.size()); ++t) computed[t] = f(todo[t]);
+  for (size_t t = 0; t < todo.size(); ++t) done.emplace(todo[t], std::move(computed[t]));
+}
+
+// Interpolation at l from the samples x (sorted, containing every break): f(l) = sum c[i] f[j[i]], by the cubic
+// (4-point Lagrange) through the samples nearest to l within the piece between two breaks (fewer points where a
+// piece has fewer samples), so that no stencil straddles a kink of the inputs; flat beyond the ends; a sample hit
+// exactly is returned as is.
+struct Stencil {
+  size_t j[4] = {0, 0, 0, 0};
+  double c[4] = {0, 0, 0, 0};
+  int size = 0;
+};
+Stencil stencil_at(const std::vector<double>& x, const std::vector<double>& breaks, double l) {
+  Stencil st;
+  auto single = [&](size_t j) {
+    st.j[0] = j;
+    st.c[0] = 1.0;
+    st.size = 1;
+    return st;
+  };
+  if (l <= x.front()) return single(0);
+  if (l >= x.back()) return single(x.size() - 1);
+  const auto hit = std::lower_bound(x.begin(), x.end(), l);
+  if (*hit == l) return single(static_cast<size_t>(hit - x.begin()));
+  // The piece [b0, b1] of l and its samples i0..i1.
+  const auto b = std::upper_bound(breaks.begin(), breaks.end(), l);
+  const double b0 = *(b - 1), b1 = *b;
+  const size_t i0 = static_cast<size_t>(std::lower_bound(x.begin(), x.end(), b0) - x.begin());
+  const size_t i1 = static_cast<size_t>(std::lower_bound(x.begin(), x.end(), b1) - x.begin());
+  const size_t j = static_cast<size_t>(hit - x.begin()) - 1;  // x[j] < l < x[j + 1]
+  const size_t n = std::min<size_t>(4, i1 - i0 + 1);
+  size_t first = j >= i0 + 1 ? j - 1 : i0;
+  if (n < 4 || first + 3 > i1) first = i1 + 1 - n;
+  if (first < i0) first = i0;
+  st.size = static_cast<int>(n);
+  for (size_t a = 0; a < n; ++a) {
+    double c = 1.0;
+    for (size_t m = 0; m < n; ++m)
+      if (m != a) c *= (l - x[first + m]) / (x[first + a] - x[first + m]);
+    st.j[a] = first + a;
+    st.c[a] = c;
   }
-  return worst;
+  return st;
+}
+
+// The volume term per unit alpha_v of one sample, [angle] -> cells, with its exact Q0 and Qd.
+struct UnitVolume {
+  std::vector<std::vector<double>> cells;
+  std::vector<double> q0, qd;
+};
+UnitVolume unit_volume(const std::vector<RTable>& with_volume, const std::vector<RTable>& rough_only) {
+  UnitVolume u;
+  for (size_t a = 0; a < with_volume.size(); ++a) {
+    u.cells.push_back(with_volume[a].volume);
+    u.q0.push_back(with_volume[a].exact.Q0 - rough_only[a].exact.Q0);
+    u.qd.push_back(with_volume[a].exact.Qd - rough_only[a].exact.Qd);
+  }
+  return u;
 }
 }  // namespace
 
-SpectralRTables compute_spectral_rtables(const Scene& scene, const std::vector<double>& angles_deg, int threads) {
+SpectralRTables compute_spectral_rtables(const Scene& scene, const std::vector<double>& angles_deg, int threads,
+                                         double volume_step_nm) {
   const SpectralSurface& sp = *scene.spectral;
   // Where an input is not spectral, scene.surface holds its scalar value.
-  auto key_at = [&](double l) -> ModelKey {
-    return {sp.n ? sp.n->at(l) : scene.surface.ior.n, sp.k ? sp.k->at(l) : scene.surface.ior.k,
-            sp.alpha_v ? sp.alpha_v->at(l) : scene.surface.alpha_v};
+  auto index_at = [&](double l) -> IndexKey {
+    return {sp.n ? sp.n->at(l) : scene.surface.ior.n, sp.k ? sp.k->at(l) : scene.surface.ior.k};
   };
-  const std::vector<double>& v_nodes = photopic_v_lambda().wavelength_nm;
-  const double lo = v_nodes.front(), hi = v_nodes.back();
-  std::vector<double> given;
-  for (const auto* s : {&sp.n, &sp.k, &sp.alpha_v})
-    if (*s)
-      for (double l : (*s)->wavelength_nm)
-        if (l > lo && l < hi) given.push_back(l);
-  auto level_nodes = [&](double step) {
-    std::vector<double> x = given;
-    for (double l = lo; l <= hi + 1e-9; l += step) x.push_back(std::round(l * 1e6) / 1e6);
-    std::sort(x.begin(), x.end());
-    x.erase(std::unique(x.begin(), x.end()), x.end());
-    return x;
-  };
-
-  std::map<ModelKey, std::vector<RTable>> models;
+  auto alpha_at = [&](double l) { return sp.alpha_v ? sp.alpha_v->at(l) : scene.surface.alpha_v; };
+  const std::vector<double>& nodes = photopic_v_lambda().wavelength_nm;
+  const size_t nl = nodes.size(), na = angles_deg.size(), nc = kStandardTanCount * kStandardBetaCount;
   const int nthreads = threads > 0 ? threads : omp_get_max_threads();
-  // Computes the models of these wavelengths that are not known yet, in parallel over the models.
-  auto ensure = [&](const std::vector<double>& x) {
-    std::vector<ModelKey> todo;
-    for (double l : x) {
-      const ModelKey key = key_at(l);
-      if (!models.count(key) && std::find(todo.begin(), todo.end(), key) == todo.end()) todo.push_back(key);
-    }
-    std::vector<std::vector<RTable>> computed(todo.size());
-#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
-    for (int t = 0; t < static_cast<int>(todo.size()); ++t) {
-      SurfaceParams p = scene.surface;
-      p.ior = {std::get<0>(todo[t]), std::get<1>(todo[t])};
-      p.alpha_v = std::get<2>(todo[t]);
-      const EmbrechtsModel model = scene.slopes ? EmbrechtsModel(p, scene.slopes) : EmbrechtsModel(p);
-      // rho_surf enters the volume term only.
-      const RhoSurfTable rho = p.alpha_v > 0 ? RhoSurfTable(model, scene.tolerance) : RhoSurfTable();
-      for (double a : angles_deg) computed[t].push_back(compute_rtable(model, rho, a));
-    }
-    for (size_t t = 0; t < todo.size(); ++t) models.emplace(todo[t], std::move(computed[t]));
-  };
-  auto level_r = [&](const std::vector<double>& x) {
-    std::vector<const std::vector<RTable>*> tables;
-    for (double l : x) tables.push_back(&models.at(key_at(l)));
-    return weighted_r(tables, photometric_weights(x, sp.source));
-  };
 
   SpectralRTables out;
-  std::vector<double> chosen;
-  for (double step : {20.0, 10.0}) {
-    const std::vector<double> x = level_nodes(step), coarse = level_nodes(2 * step);
-    if (x.size() > v_nodes.size()) continue;
-    ensure(x);
-    const double e = estimated_error(level_r(x), level_r(coarse));
-    if (e <= scene.tolerance) {
-      chosen = x;
-      out.step_nm = step;
-      out.error_estimate = e;
-      break;
+  out.wavelength_nm = nodes;
+  out.weight = photometric_weights(nodes, sp.source);
+  std::vector<IndexKey> node_keys;
+  for (double l : nodes) {
+    node_keys.push_back(index_at(l));
+    out.n.push_back(node_keys.back().first);
+    out.k.push_back(node_keys.back().second);
+    out.alpha_v.push_back(alpha_at(l));
+  }
+  std::map<IndexKey, std::vector<RTable>> rough, with_volume;
+  bool one_model = true;
+  for (size_t j = 1; j < nl; ++j) one_model = one_model && node_keys[j] == node_keys[0] && out.alpha_v[j] == out.alpha_v[0];
+  if (one_model) {  // as a scalar scene: the same model, the same tables
+    const std::vector<RTable> t = tables_for(scene, node_keys[0], out.alpha_v[0], angles_deg);
+    out.tables.assign(nl, t);
+    out.distinct_models = 1;
+    out.rho_surf_tables = out.alpha_v[0] > 0 ? 1 : 0;
+    return out;
+  }
+  // The rough term at every node.
+  compute_missing(rough, node_keys, nthreads, [&](const IndexKey& key) { return tables_for(scene, key, 0.0, angles_deg); });
+  {
+    std::map<IndexKey, int> distinct;
+    for (const IndexKey& key : node_keys) distinct[key] = 1;
+    out.distinct_models = static_cast<int>(distinct.size());
+  }
+  out.tables.resize(nl);
+  for (size_t j = 0; j < nl; ++j) out.tables[j] = rough.at(node_keys[j]);
+
+  bool any_volume = false;
+  for (double a : out.alpha_v) any_volume = any_volume || a > 0;
+  if (any_volume) {
+    // Wavelength grids of the volume term.
+    std::vector<double> given;
+    for (const auto* s : {&sp.n, &sp.k})
+      if (*s)
+        for (double l : (*s)->wavelength_nm)
+          if (l > nodes.front() && l < nodes.back()) given.push_back(l);
+    std::vector<double> breaks = given;
+    breaks.push_back(nodes.front());
+    breaks.push_back(nodes.back());
+    std::sort(breaks.begin(), breaks.end());
+    breaks.erase(std::unique(breaks.begin(), breaks.end()), breaks.end());
+    auto grid = [&](double step) {
+      if (step == 5.0) return nodes;
+      std::vector<double> x = given;
+      for (int m = 0; nodes.front() + m * step <= nodes.back() + 1e-9; ++m) x.push_back(nodes.front() + m * step);
+      std::sort(x.begin(), x.end());
+      x.erase(std::unique(x.begin(), x.end()), x.end());
+      return x;
+    };
+    auto unit_volumes = [&](const std::vector<double>& x) {
+      std::vector<IndexKey> keys;
+      for (double l : x) keys.push_back(index_at(l));
+      compute_missing(with_volume, keys, nthreads,
+                      [&](const IndexKey& key) { return tables_for(scene, key, 1.0, angles_deg); });
+      compute_missing(rough, keys, nthreads, [&](const IndexKey& key) { return tables_for(scene, key, 0.0, angles_deg); });
+      std::vector<UnitVolume> u;
+      for (const IndexKey& key : keys) u.push_back(unit_volume(with_volume.at(key), rough.at(key)));
+      return u;
+    };
+    // The volume term at node j from the samples x, times alpha_v(lambda_j): [angle][cell].
+    auto volume_at_node = [&](const std::vector<double>& x, const std::vector<UnitVolume>& u, size_t j, size_t a,
+                              std::vector<double>& cells, double& q0, double& qd) {
+      const Stencil st = stencil_at(x, breaks, nodes[j]);
+      cells.assign(nc, 0.0);
+      q0 = qd = 0.0;
+      for (int i = 0; i < st.size; ++i) {
+        const UnitVolume& v = u[st.j[i]];
+        const double w = st.c[i] * out.alpha_v[j];
+        for (size_t c = 0; c < nc; ++c) cells[c] += w * v.cells[a][c];
+        q0 += w * v.q0[a];
+        qd += w * v.qd[a];
+      }
+    };
+    auto photometric_volume = [&](const std::vector<double>& x, const std::vector<UnitVolume>& u) {
+      std::vector<std::vector<double>> v(na, std::vector<double>(nc, 0.0));
+      std::vector<double> cells;
+      double q0, qd;
+      for (size_t j = 0; j < nl; ++j)
+        for (size_t a = 0; a < na; ++a) {
+          volume_at_node(x, u, j, a, cells, q0, qd);
+          for (size_t c = 0; c < nc; ++c) v[a][c] += out.weight[j] * cells[c];
+        }
+      return v;
+    };
+    std::vector<std::vector<double>> rough_phot(na, std::vector<double>(nc, 0.0));
+    for (size_t j = 0; j < nl; ++j)
+      for (size_t a = 0; a < na; ++a)
+        for (size_t c = 0; c < nc; ++c) rough_phot[a][c] += out.weight[j] * out.tables[j][a].rough[c];
+    // Richardson estimate of the finer grid's error, relative to the photometric r (floor 1e-3 of its maximum).
+    auto estimate = [&](const std::vector<std::vector<double>>& fine, const std::vector<std::vector<double>>& coarse) {
+      double worst = 0;
+      for (size_t a = 0; a < na; ++a) {
+        double m = 0;
+        for (size_t c = 0; c < nc; ++c) m = std::max(m, std::abs(rough_phot[a][c] + fine[a][c]));
+        const double floor = std::max(1e-3 * m, 1e-300);
+        for (size_t c = 0; c < nc; ++c)
+          worst = std::max(worst, std::abs(fine[a][c] - coarse[a][c]) / 3.0 /
+                                      std::max(std::abs(rough_phot[a][c] + fine[a][c]), floor));
+      }
+      return worst;
+    };
+    std::vector<double> x;
+    std::vector<UnitVolume> u;
+    for (double step : {20.0, 10.0}) {
+      const std::vector<double> fine = grid(step), coarse = grid(2 * step);
+      if (fine.size() > nl || (volume_step_nm > 0 && step != volume_step_nm)) continue;
+      std::vector<UnitVolume> uf = unit_volumes(fine), uc = unit_volumes(coarse);
+      const double e = estimate(photometric_volume(fine, uf), photometric_volume(coarse, uc));
+      if (e <= scene.tolerance || step == volume_step_nm) {
+        x = fine;
+        u = std::move(uf);
+        out.volume_step_nm = step;
+        out.error_estimate = e;
+        break;
+      }
     }
+    if (x.empty()) {
+      x = nodes;
+      u = unit_volumes(x);
+      out.volume_step_nm = 5.0;
+      out.error_estimate = 0.0;  // the photometric sum itself
+    }
+    out.volume_wavelength_nm = x;
+    std::vector<double> cells;
+    for (size_t j = 0; j < nl; ++j)
+      for (size_t a = 0; a < na; ++a) {
+        RTable& t = out.tables[j][a];
+        double q0, qd;
+        volume_at_node(x, u, j, a, cells, q0, qd);
+        t.volume = cells;
+        for (size_t c = 0; c < nc; ++c) t.r[c] = t.rough[c] + t.volume[c];
+        t.exact.Q0 += q0;
+        t.exact.Qd += qd;
+        t.integrals = {};  // the trapezoidal figures are those of the photometric table only
+      }
+    out.rho_surf_tables = static_cast<int>(with_volume.size());
   }
-  if (chosen.empty()) {
-    chosen = v_nodes;  // the photometric sum itself: exact by the convention
-    ensure(chosen);
-    out.step_nm = 5.0;
-    out.error_estimate = 0.0;
-  }
-  out.wavelength_nm = chosen;
-  out.weight = photometric_weights(chosen, sp.source);
-  for (double l : chosen) {
-    const ModelKey key = key_at(l);
-    out.n.push_back(std::get<0>(key));
-    out.k.push_back(std::get<1>(key));
-    out.alpha_v.push_back(std::get<2>(key));
-    out.tables.push_back(models.at(key));
-  }
-  std::map<ModelKey, int> distinct;
-  for (double l : chosen) distinct[key_at(l)] = 1;
-  out.distinct_models = static_cast<int>(distinct.size());
   return out;
 }
 
@@ -130,7 +258,7 @@ std::vector<RTable> photometric_rtables(const SpectralRTables& s) {
   bool one_model = true;
   for (size_t j = 1; j < s.tables.size(); ++j)
     one_model = one_model && s.n[j] == s.n[0] && s.k[j] == s.k[0] && s.alpha_v[j] == s.alpha_v[0];
-  if (one_model) return s.tables.front();
+  if (one_model) return s.tables.front();  // the scalar scene's tables, bit for bit
   std::vector<RTable> out;
   const size_t nc = kStandardTanCount * kStandardBetaCount;
   for (size_t a = 0; a < s.tables.front().size(); ++a) {

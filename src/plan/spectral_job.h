@@ -4,23 +4,28 @@
 // Nothing is linear in n or k (the Fresnel factor of the rough term, and rho_surf in the volume term), so the
 // photometric table is the V(lambda)-weighted sum of tables computed at separate wavelengths, with the same
 // convention as alpha_v,eff (model/photometry.h):
-//   r_phot = sum_k r(lambda_k) S(lambda_k) V(lambda_k) / sum_k S V   over V's 5 nm grid, 380..780 nm.
-// Computing the model at all 81 nodes is that sum itself. Fewer evaluations suffice when r(lambda) is smooth:
-// the model is evaluated on a coarser grid and r interpolated linearly to the 81 nodes, which is the weighted
-// sum sum_j W_j r(lambda_j) with the weights of photometric_weights(). Choice of the grid (nested, so that no
-// evaluation is wasted):
-//   level 20 nm: 380, 400, ..., 780 plus the given wavelengths of n, k and alpha_v inside (380, 780) (so that a
-//                step or kink of the inputs is a sample, not smeared over 20 nm);
-//   level 10 nm: the same with 10 nm;
-//   level 5 nm:  the 81 nodes of V(lambda): no interpolation at all (the convention itself).
-// Linear interpolation is second order, so the error of a level is estimated from the next coarser one
-// (Richardson): e_h = max over cells |R_h - R_2h| / 3, relative to max(|R_h|, 1e-3 max|R_h|) of its table. The
-// first level with e_h <= tolerance (the scene's) is taken; level 5 nm is always acceptable. A level whose
-// wavelengths (with the given ones) would outnumber the 81 nodes is skipped.
-//
-// Samples with the same (n, k, alpha_v) are computed once (a constant spectrum costs one model, a two-level
-// one two). The distinct models run in parallel over wavelengths, each with one thread (rho_surf's own loop
-// then runs serially inside): results do not depend on the number of threads.
+//   r_phot = sum_k r(lambda_k) S(lambda_k) V(lambda_k) / sum_k S V   over V's 5 nm grid, 380..780 nm (81 nodes).
+// The two terms of r cost very differently, so they are sampled differently:
+//  - rough term: cheap (no quadrature), computed at every one of the 81 nodes: no wavelength-sampling error.
+//  - volume term: alpha_v (1 - rho_surf(theta_i)) (1 - rho_surf(theta_o)) / pi needs one rho_surf table per
+//    wavelength (~1..5 s each for a metal), but is smooth in lambda between the given wavelengths of n and k (the
+//    inputs are linear there). Its table per unit alpha_v is computed on a coarser wavelength grid and interpolated
+//    to the 81 nodes by cubic Lagrange interpolation through the 4 nearest samples of the same piece between two
+//    given wavelengths (fewer points in a piece with fewer samples; never across a kink of the inputs), then
+//    multiplied by alpha_v(lambda_k) (exact in alpha_v, as alpha_v,eff). Grids (nested: nothing is wasted):
+//      20 nm: 380, 400, ..., 780 plus the given wavelengths of n and k inside (380, 780) (so that a step or kink
+//             of the inputs is a sample and a piece boundary);
+//      10 nm: the same with 10 nm;
+//       5 nm: the 81 nodes themselves (no interpolation: the convention).
+//    The error of a grid is estimated from the next coarser one as e_h = max over cells |V_h - V_2h| / 3
+//    relative to max(|r_phot|, 1e-3 max |r_phot|) of its table: Richardson's factor for second order, so a bound
+//    by ~5 where the cubic (fourth order, factor 15) applies. The first grid with e_h <= tolerance (the scene's)
+//    is taken; 5 nm is always acceptable; a grid with more wavelengths than the 81 nodes is skipped.
+// Equal (n, k) are computed once (a constant spectrum costs one model, a two-level one two); the models run in
+// parallel over wavelengths, one thread each (rho_surf's own loop then runs serially inside): results do not
+// depend on the number of threads. When n, k and alpha_v are the same at all 81 nodes, the one model is run as in
+// a scalar scene (bit-identical tables).
+
 #include <vector>
 
 #include "grids/rtable.h"
@@ -30,12 +35,15 @@
 namespace rb {
 
 // Requires scene_has_spectral_index(scene) (isotropic slopes, no second order: io/scene.cpp refuses the rest).
-// angles_deg: the observation angles of the tables. threads <= 0: OpenMP's default.
-SpectralRTables compute_spectral_rtables(const Scene& scene, const std::vector<double>& angles_deg, int threads);
+// angles_deg: the observation angles of the tables. threads <= 0: OpenMP's default. volume_step_nm: 0 chooses the
+// volume term's grid by the tolerance as above; 20, 10 or 5 forces that grid (error_estimate is still reported;
+// for tests and studies of the choice).
+SpectralRTables compute_spectral_rtables(const Scene& scene, const std::vector<double>& angles_deg, int threads,
+                                         double volume_step_nm = 0);
 
 // The photometric tables, sum_j weight_j tables[j] per observation angle: rough and volume weighted, r their sum,
 // the trapezoidal integrals recomputed from r, the exact Q0 and Qd weighted (they are linear in r). When every
-// sample is the same model its tables are returned unchanged (a constant n(lambda) reproduces the scalar run).
+// wavelength has the same model its tables are returned unchanged (a constant n(lambda) reproduces the scalar run).
 std::vector<RTable> photometric_rtables(const SpectralRTables& spectral);
 
 }  // namespace rb

@@ -127,7 +127,7 @@ TEST_CASE("A metal-coated surface (complex n(lambda)): finite, convex in the per
   // total albedo rho + alpha_v (1 - rho) <= 1; a metal reflects far more than the dielectric at the same roughness.
   const Scene glass = parse_scene(R"({"surface": {"n": 1.5, "s": 0.7}})", "glass");
   const RhoSurfTable rho_glass(*make_model(glass), 1e-4);
-  for (size_t j = 0; j < s.wavelength_nm.size(); j += 6) {
+  for (size_t j = 0; j < s.wavelength_nm.size(); j += 20) {
     SurfaceParams p = metal.surface;
     p.ior = {s.n[j], s.k[j]};
     const EmbrechtsModel m(p);
@@ -143,30 +143,35 @@ TEST_CASE("A metal-coated surface (complex n(lambda)): finite, convex in the per
   }
 }
 
-TEST_CASE("The wavelength step follows the tolerance: loose 20 nm, tight 5 nm (the convention), estimates honest") {
-  // alpha_v = 0: the rough term alone (its Fresnel factor is what depends on n and k; no rho_surf to build), so
-  // that the 81-wavelength reference is cheap.
+TEST_CASE("Spectral index: the rough term at all 81 nodes, the volume term on a grid chosen by the tolerance") {
+  // A strongly dispersive dielectric (n 1.3 .. 2.6 with a kink at 500 nm) with a large volume term; the rough cells
+  // need no quadrature, the volume term's rho_surf tables are cheap for a dielectric.
   auto scene = [](const char* tol) {
-    return parse_scene(std::string(R"({"surface": {)") + kMetalSurface + R"(, "s": 0.7, "alpha_v": 0},
-        "accuracy": {"tolerance": )" + tol + "}}",
-                       "metal");
+    return parse_scene(std::string(R"({"surface": {"n": {"wavelength_nm": [380, 500, 780], "value": [1.3, 2.2, 2.6]},
+        "s": 0.7, "alpha_v": 0.6}, "accuracy": {"tolerance": )") + tol + "}}", "dispersive");
   };
-  const Scene loose = scene("0.05"), tight = scene("1e-10");
+  const Scene loose = scene("0.05"), mid = scene("1e-5");
   const SpectralRTables a = compute_spectral_rtables(loose, {1.0}, 0);
-  const SpectralRTables b = compute_spectral_rtables(tight, {1.0}, 0);
-  CHECK(a.step_nm == 20.0);
+  CHECK(a.volume_step_nm == 20.0);
   CHECK(a.error_estimate <= 0.05);
-  CHECK(b.step_nm == 5.0);
-  CHECK(b.wavelength_nm.size() == 81);
-  MESSAGE("20 nm: estimate " << a.error_estimate << " with " << a.wavelength_nm.size() << " wavelengths");
-  // The 20 nm result against the 81-node sum (the rough cells use no quadrature tolerance, so the difference is the
-  // interpolation error alone): the Richardson estimate must be of the right size, not just below the tolerance.
-  const std::vector<RTable> ra = photometric_rtables(a), rb = photometric_rtables(b);
-  const double diff = max_relative_difference(ra[0].r, rb[0].r);
-  MESSAGE("20 nm vs 5 nm: " << diff);
+  CHECK(a.wavelength_nm.size() == 81);
+  CHECK(a.distinct_models == 81);
+  CHECK(a.volume_wavelength_nm.size() == 21);  // 380, 400, ..., 780 (the given 500 nm is one of them)
+  // Forced grids at the same quadrature tolerance: the difference between 20 nm and the 81-node sum is the volume
+  // term's interpolation error alone. The estimate uses the second-order factor 3 while the cubic converges with
+  // the fourth order (factor 15) and the 40 nm grid is far from the asymptotic range: it must bound the error,
+  // within a factor 30 (measured: 17).
+  const SpectralRTables f20 = compute_spectral_rtables(mid, {1.0}, 0, 20.0);
+  const SpectralRTables f5 = compute_spectral_rtables(mid, {1.0}, 0, 5.0);
+  CHECK(f5.volume_wavelength_nm.size() == 81);
+  CHECK(f5.error_estimate == 0.0);
+  const double diff = max_relative_difference(photometric_rtables(f20)[0].r, photometric_rtables(f5)[0].r);
+  MESSAGE("20 nm: estimate " << f20.error_estimate << ", actual " << diff);
   CHECK(diff > 0.0);
-  CHECK(diff <= 2.0 * a.error_estimate);
-  CHECK(diff >= 0.5 * a.error_estimate);
+  CHECK(diff <= f20.error_estimate);
+  CHECK(diff >= f20.error_estimate / 30.0);
+  // The rough term is the same in both (computed at the nodes).
+  for (size_t j = 0; j < 81; j += 10) CHECK(f20.tables[j][0].rough == f5.tables[j][0].rough);
 }
 
 TEST_CASE("Spectral index: malformed spectra are scene errors naming the field; grids and second order refused") {
