@@ -53,7 +53,8 @@ JobResult run_job(const Scene& scene, const ProgressFn& progress) {
   if (progress) progress("rho_surf", 0.0);
   // rho_surf only enters the volume term. The 2D table of anisotropic slopes costs tens of seconds: skip it when
   // there is no volume term (the dense grid, which reads rho_surf regardless, is refused for them).
-  if (out.model->slopes().is_isotropic() || scene.surface.alpha_v > 0)
+  // A spectral n or k builds its own tables per wavelength (plan/spectral_job.h): the averaged index has no use.
+  if ((out.model->slopes().is_isotropic() || scene.surface.alpha_v > 0) && !scene_has_spectral_index(scene))
     out.rho_surf = RhoSurfTable(*out.model, scene.tolerance);
   out.rho_surf_seconds = seconds_since(t0);
   out.effects.push_back("rough");

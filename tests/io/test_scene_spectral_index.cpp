@@ -62,6 +62,23 @@ TEST_CASE("A constant n(lambda) = 1.5 reproduces the scalar-n run") {
   CHECK(std::find(a.effects.begin(), a.effects.end(), "spectral") == a.effects.end());
 }
 
+TEST_CASE("A flat n(lambda) with a spectral alpha_v equals the alpha_v,eff scene (two independent paths)") {
+  // Per-wavelength path: alpha_v(lambda_k) times the unit volume term at each node, weighted; alpha_v,eff path: one
+  // model with the averaged alpha_v. Linear in alpha_v, so they must agree to rounding.
+  const char* alpha = R"("alpha_v": {"wavelength_nm": [400, 520, 610, 700], "value": [0.05, 0.4, 0.2, 0.3]})";
+  const Scene eff = parse_scene(std::string(R"({"surface": {"n": 1.6, "s": 0.9, )") + alpha + "}}", "eff");
+  const Scene per = parse_scene(
+      std::string(R"({"surface": {"n": {"wavelength_nm": [380, 780], "value": [1.6, 1.6]}, "s": 0.9, )") + alpha + "}}",
+      "per");
+  const JobResult a = run_job(eff), b = run_job(per);
+  REQUIRE(b.spectral_rtables);
+  CHECK(b.spectral_rtables->distinct_models == 1);
+  CHECK(b.spectral_rtables->rho_surf_tables == 1);
+  CHECK(max_relative_difference(b.rtables[0].r, a.rtables[0].r) <= 1e-12);
+  CHECK(b.rtables[0].exact.Q0 == doctest::Approx(a.rtables[0].exact.Q0).epsilon(1e-12));
+  CHECK(b.rtables[0].integrals.S1 == doctest::Approx(a.rtables[0].integrals.S1).epsilon(1e-12));
+}
+
 TEST_CASE("A two-level n(lambda) gives the V S-weighted mix of the two scalar runs") {
   // n = 1.4 up to 550 nm, 1.7 from 551 nm: every V node <= 550 sees 1.4, every node >= 555 sees 1.7.
   const Scene two = parse_scene(R"({"surface": {"n": {"wavelength_nm": [380, 550, 551, 780], "value": [1.4, 1.4, 1.7, 1.7]},
