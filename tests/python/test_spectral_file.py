@@ -129,6 +129,13 @@ with tempfile.TemporaryDirectory() as tmp:
         check(np.all(np.isfinite(g["r"][...])) and np.all(g["r"][...] >= 0), "spectral r finite, >= 0")
         check("spectral" in effects(f), "effects list 'spectral'")
 
+    # 2b. BRDF grids are refused for a spectral n or k, with a message naming the cause (exit 2: bad input).
+    for extra in ([], ["--4d"]):
+        r = subprocess.run([binary, "grid", path, "-o", os.path.join(tmp, "refused.h5")] + extra,
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        check(r.returncode == 2 and "spectral surface.n" in r.stderr, "grid %s refused: %d %s" % (extra, r.returncode, r.stderr))
+        check(not os.path.exists(os.path.join(tmp, "refused.h5")), "no file left by the refused grid")
+
     # 3. Nothing spectral: no spectral group, no "spectral" effect, even when spectral output is asked for.
     scene = {"surface": {"n": 1.5, "s": 0.7, "alpha_v": 0.2},
              "outputs": {"rtable": {"observation_angles_deg": [1], "spectral": True},
