@@ -7,6 +7,8 @@
 
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "cli/interrupt.h"
+#include "plan/checkpointed_job.h"
 #include "io/result_file.h"
 #include "io/rtable_spectral.h"
 #include "io/scene.h"
@@ -23,6 +25,7 @@ struct RTableOptions {
   bool second_order = false;
   double second_order_relative = 0;
   long long seed = -1;
+  bool resume = false, restart = false;
 };
 
 // Command-line overrides of the scene, with the same ranges as the schema.
@@ -61,8 +64,13 @@ Action add_rtable_command(CLI::App& app) {
       ->check(CLI::Range(1e-6, 1.0));
   app.add_option("--seed", opt->seed, "seed of the random estimates (overrides the scene)")
       ->check(CLI::Range(0LL, 9007199254740991LL));
+  app.add_flag("--resume", opt->resume,
+               "continue the interrupted run whose checkpoint is OUTPUT.partial (second order; see docs/checkpoints.md)");
+  app.add_flag("--restart", opt->restart, "discard the checkpoint OUTPUT.partial of an interrupted run and start over");
   return [opt]() {
     const auto t0 = std::chrono::steady_clock::now();
+    if ((opt->resume || opt->restart) && opt->output.empty()) throw BadInput("--resume and --restart need -o FILE");
+    checkpoint_policy(opt->resume, opt->restart);  // both: bad input, before any work
     Scene scene = load_scene_or_default(opt->scene_path);
     apply_overrides(scene, opt->alphas, opt->tolerance, opt->threads);
     if (opt->seed >= 0) scene.seed = scene.second_order.seed = static_cast<unsigned long long>(opt->seed);
@@ -78,8 +86,24 @@ Action add_rtable_command(CLI::App& app) {
     }
     scene.brdf.reset();  // rtable computes tables only; `grid` computes grids
     if (!opt->output.empty()) require_writable_output(opt->output);
-    const JobResult job = run_job(scene, make_progress(opt->quiet));
-    if (!opt->output.empty()) {
+    // Second order takes long: such a run keeps its estimates in OUTPUT.partial and can be resumed.
+    const bool checkpointed = !opt->output.empty() && job_has_checkpoint_units(scene);
+    JobResult job;
+    if (checkpointed) {
+      const nlohmann::json settings = {{"observation_angles_deg", job_rtable_angles(scene)},
+                                       {"tolerance", scene.tolerance},
+                                       {"seed", scene.seed}};
+      CheckpointedJobReport report;
+      job = run_checkpointed_job(
+          scene, opt->output,
+          make_checkpoint_request(opt->resume, opt->restart, run_fingerprint("rtable", scene.source, settings)), t0,
+          make_progress(opt->quiet), &report);
+      if (report.cells_resumed > 0)
+        fmt::print(stderr, "roadbrdf: resumed {} second-order cells from the checkpoint\n", report.cells_resumed);
+    } else {
+      job = run_job(scene, make_progress(opt->quiet));
+    }
+    if (!opt->output.empty() && !checkpointed) {
       Provenance prov{job.effects, scene.tolerance, job.threads,
                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
       write_result_file(opt->output, scene, *job.model, job.rtables, nullptr, prov, [&](const h5::Group& root) {

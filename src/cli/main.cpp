@@ -8,6 +8,9 @@
 
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "cli/interrupt.h"
+#include "grids/interrupt.h"
+#include "io/checkpoint_file.h"
 #include "io/hdf5.h"
 #include "io/rtable_formats.h"
 #include "io/scene.h"
@@ -47,6 +50,14 @@ int main(int argc, char** argv) {
   try {
     for (auto& [sub, action] : actions)
       if (sub->parsed()) return action();
+  } catch (const rb::Interrupted&) {
+    // SIGINT / SIGTERM in a checkpointed run (cli/interrupt.h): the checkpoint is closed, tell how to go on.
+    fmt::print(stderr, "roadbrdf: interrupted; resume with: {}\n", resume_command_line());
+    const int sig = stop_signal();
+    return sig > 0 ? 128 + sig : kExitFailure;
+  } catch (const rb::CheckpointConflict& e) {
+    fmt::print(stderr, "roadbrdf: {}\n", e.what());
+    return kExitBadInput;
   } catch (const BadInput& e) {
     fmt::print(stderr, "roadbrdf: {}\n", e.what());
     return kExitBadInput;

@@ -172,7 +172,7 @@ RhoSurfOnAxes rho_surf_on_axes(const EmbrechtsModel& model, const Axes4D& axes, 
 Grid4DStats compute_brdf_grid4d(const EmbrechtsModel& model, const Axes4D& axes, double tolerance, int threads,
                                 const std::function<void(const Plane4D&)>& sink,
                                 const std::function<void(double)>& progress, bool force_general,
-                                const RhoSurfOnAxes* rho_in) {
+                                const RhoSurfOnAxes* rho_in, const std::function<bool(std::size_t)>& skip_plane) {
   Grid4DStats stats;
   const size_t nt = axes.theta_deg.size(), np = axes.phi_deg.size();
   const int nthreads = threads > 0 ? threads : omp_get_max_threads();
@@ -223,6 +223,7 @@ Grid4DStats compute_brdf_grid4d(const EmbrechtsModel& model, const Axes4D& axes,
   const double amp = fast ? 0.25 * model.rough_amplitude() * fast->norm : 0.0;
 
   for (size_t i = 0; i < nt; ++i) {
+    if (skip_plane && skip_plane(i)) continue;
     t0 = std::chrono::steady_clock::now();
     const double c1 = cos_exact(axes.theta_deg[i]), s1 = sin_exact(axes.theta_deg[i]);
     std::fill(spec.begin(), spec.end(), model.specular_albedo(c1));

@@ -75,10 +75,13 @@ struct Grid4DStats {
 // Computes the grid plane by plane and calls sink(plane) from the calling thread after each theta_i plane (in
 // increasing theta_i; the pointers are valid during the call only). force_general = true uses
 // EmbrechtsModel::rough for every cell (for tests of the fast kernel). rho (optional) is a precomputed rho_surf
-// on the same axes; otherwise it is computed with `tolerance`.
+// on the same axes; otherwise it is computed with `tolerance`. skip_plane (optional): planes i with
+// skip_plane(i) true are neither computed nor handed to the sink (a resumed run, docs/checkpoints.md); the others
+// are exactly as without it.
 Grid4DStats compute_brdf_grid4d(const EmbrechtsModel& model, const Axes4D& axes, double tolerance, int threads,
                                 const std::function<void(const Plane4D&)>& sink,
                                 const std::function<void(double)>& progress = {}, bool force_general = false,
-                                const RhoSurfOnAxes* rho = nullptr);
+                                const RhoSurfOnAxes* rho = nullptr,
+                                const std::function<bool(std::size_t)>& skip_plane = {});
 
 }  // namespace rb

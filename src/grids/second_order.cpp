@@ -3,12 +3,64 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <omp.h>
 #include <stdexcept>
 
+#include "grids/interrupt.h"
 #include "model/geometry.h"
 
 namespace rb {
+
+namespace {
+// The estimates of cells [0, n): those the checkpoint knows are taken from it, the others are made by
+// estimate(c) in parallel (one cell at a time: cells differ in cost by orders of magnitude, grazing and
+// backscatter) and recorded. On a stop request no new cell starts and, after the running ones are recorded, this
+// throws Interrupted(what); a failure of the store stops the same way and is rethrown.
+template <class Estimate>
+std::vector<SecondOrderCell> estimate_cells(long n, int nthreads, const SecondOrderCheckpoint& checkpoint,
+                                            const char* what, const Estimate& estimate) {
+  std::vector<SecondOrderCell> cells(static_cast<size_t>(n));
+  std::vector<long> pending;
+  for (long c = 0; c < n; ++c) {
+    if (checkpoint.store) {
+      if (const auto known = checkpoint.store->known(checkpoint.table, c)) {
+        cells[c] = *known;
+        continue;
+      }
+    }
+    pending.push_back(c);
+  }
+  std::exception_ptr failure;
+  std::atomic<bool> failed{false};
+  long skipped = 0;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads) reduction(+ : skipped)
+  for (long k = 0; k < static_cast<long>(pending.size()); ++k) {
+    if (stop_requested(checkpoint.stop) || failed.load(std::memory_order_relaxed)) {
+      ++skipped;
+      continue;
+    }
+    const long c = pending[k];
+    cells[c] = estimate(c);
+    if (checkpoint.store) {
+#pragma omp critical(rb_second_order_checkpoint)
+      {
+        if (!failure) {
+          try {
+            checkpoint.store->record(checkpoint.table, c, cells[c]);
+          } catch (...) {
+            failure = std::current_exception();
+            failed = true;
+          }
+        }
+      }
+    }
+  }
+  if (failure) std::rethrow_exception(failure);
+  if (skipped > 0) throw Interrupted(what);
+  return cells;
+}
+}  // namespace
 
 WalkSurface walk_surface_of(const EmbrechtsModel& model) {
   if (model.slopes().name() != "gaussian")
@@ -95,7 +147,8 @@ AdaptiveEstimate second_order_q(const EmbrechtsModel& model, Vec3 w_i, Vec3 w_o,
 
 RTable compute_rtable_second_order(const EmbrechtsModel& model, const RhoSurfTable& rho_surf,
                                    double observation_angle_deg, const SecondOrderSettings& settings,
-                                   const SecondOrderAlbedoCurve& rho_correction, int threads) {
+                                   const SecondOrderAlbedoCurve& rho_correction, int threads,
+                                   const SecondOrderCheckpoint& checkpoint) {
   // The first-order cells exactly as compute_rtable makes them (its road integrals are redone below).
   const double alpha_obs = deg_to_rad(observation_angle_deg);
   RTable t;
@@ -122,20 +175,23 @@ RTable compute_rtable_second_order(const EmbrechtsModel& model, const RhoSurfTab
 
   const auto t0 = std::chrono::steady_clock::now();
   const int nthreads = threads > 0 ? threads : omp_get_max_threads();
-  // Cells differ in cost by orders of magnitude (grazing, backscatter): hand them out one at a time.
-#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
+  const std::vector<SecondOrderCell> cells =
+      estimate_cells(n, nthreads, checkpoint, "second-order r-table interrupted", [&](long c) {
+        const size_t i = static_cast<size_t>(c) / kStandardBetaCount, j = static_cast<size_t>(c) % kStandardBetaCount;
+        const Vec3 w_i = road_light_direction_tan(kStandardTanGamma[i], deg_to_rad(kStandardBetaDeg[j]));
+        const double cos3 = w_i.z * w_i.z * w_i.z;
+        // Targets in q units: r = q cos^3(gamma).
+        const CounterRng stream(settings.seed, second_order_stream(observation_angle_deg, static_cast<int>(c)));
+        const AdaptiveEstimate e = second_order_q(model, w_i, w_o, stream, settings.absolute / cos3,
+                                                  settings.relative, first[c] / cos3, settings.min_paths,
+                                                  settings.max_paths);
+        return SecondOrderCell{e.value * cos3, e.std_error * cos3, e.paths, !e.converged};
+      });
   for (int c = 0; c < n; ++c) {
-    const size_t i = static_cast<size_t>(c) / kStandardBetaCount, j = static_cast<size_t>(c) % kStandardBetaCount;
-    const Vec3 w_i = road_light_direction_tan(kStandardTanGamma[i], deg_to_rad(kStandardBetaDeg[j]));
-    const double cos3 = w_i.z * w_i.z * w_i.z;
-    // Targets in q units: r = q cos^3(gamma).
-    const CounterRng stream(settings.seed, second_order_stream(observation_angle_deg, c));
-    const AdaptiveEstimate e = second_order_q(model, w_i, w_o, stream, settings.absolute / cos3, settings.relative,
-                                              first[c] / cos3, settings.min_paths, settings.max_paths);
-    so.value[c] = e.value * cos3;
-    so.std_error[c] = e.std_error * cos3;
-    so.paths[c] = e.paths;
-    so.at_budget[c] = e.converged ? 0 : 1;
+    so.value[c] = cells[c].value;
+    so.std_error[c] = cells[c].std_error;
+    so.paths[c] = cells[c].paths;
+    so.at_budget[c] = cells[c].at_budget ? 1 : 0;
   }
   so.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -198,7 +254,7 @@ RTable compute_rtable_second_order(const EmbrechtsModel& model, const RhoSurfTab
 
 void add_brdf_second_order(BrdfGrid& g, const EmbrechtsModel& model, const RhoSurfTable& rho_surf,
                            const SecondOrderSettings& settings, const SecondOrderAlbedoCurve& rho_correction,
-                           int threads) {
+                           int threads, const SecondOrderCheckpoint& checkpoint) {
   const AngularAxes& axes = g.axes;
   const size_t ni = axes.theta_i_deg.size(), no = axes.theta_o_deg.size(), np = axes.phi_deg.size();
   const long n = static_cast<long>(ni * no * np);
@@ -211,18 +267,21 @@ void add_brdf_second_order(BrdfGrid& g, const EmbrechtsModel& model, const RhoSu
     return Vec3{st * std::cos(p), st * std::sin(p), ct};
   };
   const int nthreads = threads > 0 ? threads : omp_get_max_threads();
-#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
+  const std::vector<SecondOrderCell> cells =
+      estimate_cells(n, nthreads, checkpoint, "second order of the BRDF grid interrupted", [&](long c) {
+        const size_t i = static_cast<size_t>(c) / (no * np), o = (static_cast<size_t>(c) / np) % no, p = c % np;
+        // As in compute_brdf_grid: w_i at azimuth pi, so that phi is the model azimuth of w_o.
+        const Vec3 w_i = dir(axes.theta_i_deg[i], 180.0);
+        const Vec3 w_o = dir(axes.theta_o_deg[o], axes.phi_deg[p]);
+        const AdaptiveEstimate e = second_order_q(
+            model, w_i, w_o, CounterRng(settings.seed, (std::uint64_t{1} << 61) + static_cast<std::uint64_t>(c)),
+            settings.absolute, settings.relative, g.q(i, o, p), settings.min_paths, settings.max_paths);
+        return SecondOrderCell{e.value, e.std_error, e.paths, !e.converged};
+      });
   for (long c = 0; c < n; ++c) {
-    const size_t i = static_cast<size_t>(c) / (no * np), o = (static_cast<size_t>(c) / np) % no, p = c % np;
-    // As in compute_brdf_grid: w_i at azimuth pi, so that phi is the model azimuth of w_o.
-    const Vec3 w_i = dir(axes.theta_i_deg[i], 180.0);
-    const Vec3 w_o = dir(axes.theta_o_deg[o], axes.phi_deg[p]);
-    const AdaptiveEstimate e =
-        second_order_q(model, w_i, w_o, CounterRng(settings.seed, (std::uint64_t{1} << 61) + static_cast<std::uint64_t>(c)),
-                       settings.absolute, settings.relative, g.q(i, o, p), settings.min_paths, settings.max_paths);
-    g.second_order[c] = e.value;
-    g.second_order_stderr[c] = e.std_error;
-    at_budget[c] = e.converged ? 0 : 1;
+    g.second_order[c] = cells[c].value;
+    g.second_order_stderr[c] = cells[c].std_error;
+    at_budget[c] = cells[c].at_budget ? 1 : 0;
   }
   // The summary against the first-order value, then the volume factors with the corrected rho_surf.
   g.second_order_cells_at_budget = 0;

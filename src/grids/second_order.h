@@ -21,7 +21,9 @@
 // Determinism. Every cell has its own counter-based stream, labelled by the cell's row-major index in the table
 // and the observation angle (second_order_stream); the paths of a cell run serially in index order. So a
 // table is bit-identical for any thread count and any order of the cells. OpenMP runs over cells here only.
+#include <atomic>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "grids/brdf_grid.h"
@@ -60,6 +62,39 @@ class SecondOrderAlbedoCurve {
   std::vector<double> theta_deg_, value_, std_error_;
 };
 
+// ---- checkpoints (docs/checkpoints.md) ---------------------------------------------------------------------
+// A cell's estimate is a pure function of the scene and the cell's stream, so an estimate kept by an interrupted
+// run is exactly the one a new run would make: a resumed table is bit-identical to an uninterrupted one.
+
+// One cell's estimate as a checkpoint keeps it: value and standard error (r units, sr^-1, for r-tables; q units
+// for grids), paths spent, and whether the budget stopped it.
+struct SecondOrderCell {
+  double value = 0, std_error = 0;
+  long paths = 0;
+  bool at_budget = false;
+};
+
+// Where a run keeps its per-cell estimates (io/checkpoint_file.h has the HDF5 one). `table` names a set of
+// cells: the index of the r-table in the job's order of angles (0, 1, ...) or kBrdfSecondOrderTable.
+class SecondOrderCellStore {
+ public:
+  virtual ~SecondOrderCellStore() = default;
+  // The estimate of `cell` if an earlier run recorded it. Called from the calling thread before the estimates.
+  virtual std::optional<SecondOrderCell> known(int table, long cell) const = 0;
+  // Records a new estimate; called by one thread at a time (under a lock), cells in any order. May throw (e.g.
+  // the disk is full): the computation then stops starting cells and rethrows after the running ones finish.
+  virtual void record(int table, long cell, const SecondOrderCell& estimate) = 0;
+};
+inline constexpr int kBrdfSecondOrderTable = -1;
+
+// The checkpoint hooks of one table: no store means nothing known and nothing kept. When `stop` is set
+// (grids/interrupt.h), no new cell starts; once the running ones are recorded the function throws Interrupted.
+struct SecondOrderCheckpoint {
+  SecondOrderCellStore* store = nullptr;
+  int table = 0;
+  const std::atomic<bool>* stop = nullptr;
+};
+
 // The r-table of compute_rtable with the second-order term added under error control (see the file comment):
 // r = rough + volume (with corrected rho_surf) + second order; RTable::second_order receives the per-cell
 // estimates and the summary. Q0, Qd, S1, S2 are those of the new r (trapezoidal rule); Q0_exact and Qd_exact are the exact
@@ -67,7 +102,8 @@ class SecondOrderAlbedoCurve {
 // cannot be evaluated at the Gauss points at table cost). threads <= 0: OpenMP's default.
 RTable compute_rtable_second_order(const EmbrechtsModel& model, const RhoSurfTable& rho_surf,
                                    double observation_angle_deg, const SecondOrderSettings& settings,
-                                   const SecondOrderAlbedoCurve& rho_correction, int threads);
+                                   const SecondOrderAlbedoCurve& rho_correction, int threads,
+                                   const SecondOrderCheckpoint& checkpoint = {});
 
 // Adds second order to a first-order grid of compute_brdf_grid, in place: q = rough + volume (with rho_surf
 // + A a_2) + A q_2, each cell to a standard error of max(absolute, relative * first-order q) in sr^-1 (the
@@ -75,7 +111,7 @@ RTable compute_rtable_second_order(const EmbrechtsModel& model, const RhoSurfTab
 // paths, so use coarse axes (e.g. 5 deg). threads <= 0: OpenMP's default.
 void add_brdf_second_order(BrdfGrid& grid, const EmbrechtsModel& model, const RhoSurfTable& rho_surf,
                            const SecondOrderSettings& settings, const SecondOrderAlbedoCurve& rho_correction,
-                           int threads);
+                           int threads, const SecondOrderCheckpoint& checkpoint = {});
 
 // One adaptive estimate of the order-2 luminance coefficient A q_2 (sr^-1) for a pair of directions, with
 // standard error target max(absolute_q, relative * reference_q) in q units. For the tools (plane cuts).

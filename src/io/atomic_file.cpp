@@ -60,6 +60,13 @@ void AtomicOutputPath::commit() {
   sync_path(directory_of(target_), true);
 }
 
+void rename_durably(const std::filesystem::path& from, const std::filesystem::path& to) {
+  sync_path(from, false);
+  if (std::rename(from.c_str(), to.c_str()) != 0)
+    throw std::runtime_error("cannot rename '" + from.string() + "' to '" + to.string() + "': " + std::strerror(errno));
+  sync_path(directory_of(to), true);
+}
+
 std::optional<std::string> check_output_writable(const std::filesystem::path& target) {
   namespace fs = std::filesystem;
   const std::string prefix = "cannot write '" + target.string() + "': ";

@@ -124,6 +124,26 @@ Brdf4DWriter::Brdf4DWriter(const h5::Group& root, const Axes4D& axes, const Brdf
   s.chunks.resize(3 * np);
 }
 
+Brdf4DWriter::Brdf4DWriter(Reopen, const h5::Group& root, const Axes4D& axes, const Brdf4DStorage& storage)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  s.axes = axes;
+  s.storage = storage;
+  s.group = root.open_group("brdf4d");
+  s.theta_i = s.group.open_dataset("theta_i_deg");
+  s.phi_i = s.group.open_dataset("phi_i_deg");
+  s.theta_o = s.group.open_dataset("theta_o_deg");
+  s.phi_o = s.group.open_dataset("phi_o_deg");
+  const hsize_t nt = axes.theta_deg.size(), np = axes.phi_deg.size();
+  const char* names[3] = {"q", "terms/rough", "terms/volume"};
+  for (int k = 0; k < 3; ++k) {
+    s.data[k] = s.group.open_dataset(names[k]);
+    if (s.data[k].shape() != std::vector<hsize_t>{nt, np, nt, np})
+      throw h5::Error(s.data[k].path() + " does not have the shape of the grid's axes");
+  }
+  s.chunks.resize(3 * np);
+}
+
 Brdf4DWriter::~Brdf4DWriter() = default;
 
 void Brdf4DWriter::write_plane(const Plane4D& plane) {

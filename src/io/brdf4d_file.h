@@ -29,6 +29,11 @@ class Brdf4DWriter {
  public:
   // Creates the group and its datasets under `root`. Throws h5::Error on failure.
   Brdf4DWriter(const h5::Group& root, const Axes4D& axes, const Brdf4DStorage& storage);
+  // Opens the group and datasets an earlier writer created under `root` (a resumed checkpoint,
+  // io/checkpoint_file.h) to write the planes it did not. The axes and storage must be the earlier ones (the
+  // checkpoint's fingerprint sees to it); Error if the datasets are missing or their shapes differ.
+  struct Reopen {};
+  Brdf4DWriter(Reopen, const h5::Group& root, const Axes4D& axes, const Brdf4DStorage& storage);
   ~Brdf4DWriter();
   Brdf4DWriter(const Brdf4DWriter&) = delete;
   Brdf4DWriter& operator=(const Brdf4DWriter&) = delete;

@@ -428,6 +428,12 @@ std::vector<std::string> Group::members() const {
   return names;
 }
 
+void Group::remove(const std::string& path) const {
+  const std::string what = "remove '" + path + "' from " + this->path();
+  if (object_type(path) == ObjectType::none) fail_plain(what + ": no such object");
+  check(H5Ldelete(id(), path.c_str(), H5P_DEFAULT), what);
+}
+
 // ------------------------------------------------------------------------------------------------ File
 
 File File::create(const std::string& path) {
@@ -448,6 +454,19 @@ File File::open_read_only(const std::string& path) {
   File file;
   file.handle_ =
       Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), Handle::Kind::file, "open HDF5 file '" + path + "'");
+  file.filename_ = path;
+  return file;
+}
+
+File File::open_read_write(const std::string& path) {
+  ensure_quiet();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error("cannot open HDF5 file '" + path + "': no such file");
+  const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
+  if (is_hdf5 <= 0) fail_plain("cannot open '" + path + "': not an HDF5 file");
+  File file;
+  file.handle_ = Handle(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), Handle::Kind::file,
+                        "open HDF5 file '" + path + "' for writing");
   file.filename_ = path;
   return file;
 }

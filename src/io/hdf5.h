@@ -144,6 +144,9 @@ class Group : public Object {
   ObjectType object_type(const std::string& path) const;
   // Names of the direct members (links) of this group, sorted by name.
   std::vector<std::string> members() const;
+  // Removes the link `path` (and with it the object, once nothing else refers to it). The file does not shrink:
+  // HDF5 1.10 does not reuse the space after the file is closed. Error if `path` does not exist.
+  void remove(const std::string& path) const;
 
  private:
   friend class File;
@@ -157,6 +160,8 @@ class File {
   static File create(const std::string& path);
   // Opens an existing HDF5 file read-only. Error (message names the path) if it is missing or not HDF5.
   static File open_read_only(const std::string& path);
+  // Opens an existing HDF5 file read-write (e.g. a checkpoint to continue). Error as open_read_only.
+  static File open_read_write(const std::string& path);
 
   Group root() const;  // the group "/"
   const std::string& filename() const { return filename_; }

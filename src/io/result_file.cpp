@@ -226,6 +226,18 @@ void write_result_file(const std::string& path, const Scene& scene, const Embrec
     h5::File file = h5::File::create(out.temporary().string());
     {
     const h5::Group root = file.root();
+    write_result_groups(root, scene, model, rtables, brdf, provenance, extra);
+    }  // every group and dataset handle is closed here, before the file
+    file.close();
+  }
+  out.commit();
+}
+
+void write_result_groups(const h5::Group& root, const Scene& scene, const EmbrechtsModel& model,
+                         const std::vector<RTable>& rtables, const BrdfGrid* brdf, const Provenance& provenance,
+                         const std::function<void(const h5::Group& root)>& extra) {
+  {
+    {
     if (!rtables.empty()) write_rtables(root, rtables, scene.second_order);
     if (brdf) write_brdf(root, *brdf);
     if (extra) extra(root);
@@ -253,10 +265,8 @@ void write_result_file(const std::string& path, const Scene& scene, const Embrec
     prov.set_attribute("wall_time_s", provenance.wall_time_s);
     prov.set_attribute("created_utc", utc_timestamp());
     prov.set_attribute("seed", static_cast<std::int64_t>(scene.seed));
-    }  // every group and dataset handle is closed here, before the file
-    file.close();
+    }
   }
-  out.commit();
 }
 
 }  // namespace rb

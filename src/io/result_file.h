@@ -36,4 +36,11 @@ void write_result_file(const std::string& path, const Scene& scene, const Embrec
                        const std::vector<RTable>& rtables, const BrdfGrid* brdf, const Provenance& provenance,
                        const std::function<void(const h5::Group& root)>& extra);
 
+// The groups of write_result_file (/rtable, /brdf, extra's, /surface, /provenance) written into `root` of a file
+// the caller owns, creates and commits: for runs that build their result in a checkpoint file
+// (io/checkpoint_file.h). The group handles are closed when it returns. Throws like write_result_file.
+void write_result_groups(const h5::Group& root, const Scene& scene, const EmbrechtsModel& model,
+                         const std::vector<RTable>& rtables, const BrdfGrid* brdf, const Provenance& provenance,
+                         const std::function<void(const h5::Group& root)>& extra);
+
 }  // namespace rb

@@ -1,8 +1,11 @@
 #include "plan/grid4d_job.h"
 
 #include <chrono>
+#include <memory>
+#include <optional>
 
 #include "grids/brdf_grid4d.h"
+#include "grids/interrupt.h"
 #include "io/brdf4d_file.h"
 #include "io/result_file.h"
 #include "io/rtable_spectral.h"
@@ -12,52 +15,143 @@ namespace rb {
 
 bool needs_4d_grid(const Scene& scene) { return scene.slopes && !scene.slopes->is_isotropic(); }
 
+namespace {
+
+double since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// The plane records of a checkpoint (/checkpoint/brdf4d): which theta_i planes are in /brdf4d, and their
+// specular albedo (the writer's finish() needs it for every plane, also those of an earlier run).
+struct PlaneRecords {
+  std::vector<std::uint8_t> done;
+  std::vector<double> specular_albedo;
+  h5::Dataset done_ds, spec_ds;
+};
+
+// Creates /brdf4d (or reopens it when resuming) and, with a checkpoint, its plane records; marks it ready.
+std::unique_ptr<Brdf4DWriter> open_writer(const h5::Group& root, const Axes4D& axes, const Brdf4DStorage& storage,
+                                          CheckpointFile* cp, PlaneRecords& rec) {
+  const std::size_t nt = axes.theta_deg.size();
+  rec.done.assign(nt, 0);
+  rec.specular_albedo.assign(nt, 0.0);
+  if (cp && cp->resumed()) {
+    // A run killed while writing its final groups may have left some: they are written again.
+    cp->clear_results({"brdf4d"});
+    for (const char* name : {"brdf4d/rho_surf", "brdf4d/specular_albedo"})
+      if (root.exists(name)) root.remove(name);
+    auto writer = std::make_unique<Brdf4DWriter>(Brdf4DWriter::Reopen{}, root, axes, storage);
+    const h5::Group st = cp->state();
+    rec.done_ds = st.open_dataset("brdf4d/planes_done");
+    rec.spec_ds = st.open_dataset("brdf4d/specular_albedo");
+    if (rec.done_ds.size() != nt || rec.spec_ds.size() != nt)
+      throw h5::Error("checkpoint " + rec.done_ds.path() + " does not match the grid's axes");
+    const std::vector<double> done = rec.done_ds.read_doubles();
+    rec.done.assign(done.begin(), done.end());
+    rec.specular_albedo = rec.spec_ds.read_doubles();
+    return writer;
+  }
+  auto writer = std::make_unique<Brdf4DWriter>(root, axes, storage);
+  if (cp) {
+    // Written whole now: later writes change raw data only.
+    const h5::Group g = cp->state().create_group("brdf4d");
+    rec.done_ds = h5::write_dataset(g, "planes_done", {nt}, rec.done.data());
+    rec.spec_ds = h5::write_dataset(g, "specular_albedo", {nt}, rec.specular_albedo.data());
+    cp->mark_ready();
+  }
+  return writer;
+}
+
+// The grid into the writer's group: planes not yet recorded are computed and written (and recorded), then
+// rho_surf and the specular albedo.
+void stream_grid(Brdf4DWriter& writer, PlaneRecords& rec, const JobResult& job, const Scene& scene,
+                 const Axes4D& axes, const ProgressFn& progress, CheckpointFile* cp, const std::atomic<bool>* stop,
+                 Grid4DJobReport& rep) {
+  const auto tg = std::chrono::steady_clock::now();
+  const hsize_t nt = axes.theta_deg.size();
+  const auto tr = std::chrono::steady_clock::now();
+  const RhoSurfOnAxes rho = rho_surf_on_axes(*job.model, axes, scene.tolerance, job.threads);
+  rep.rho_seconds = since(tr);
+  if (stop_requested(stop)) throw Interrupted("interrupted before the 4D grid");
+  for (std::uint8_t d : rec.done) rep.planes_resumed += d != 0;
+  const Grid4DStats st = compute_brdf_grid4d(
+      *job.model, axes, scene.tolerance, job.threads,
+      [&](const Plane4D& plane) {
+        rec.specular_albedo[plane.theta_i_index] = plane.specular_albedo[0];
+        writer.write_plane(plane);
+        if (!cp) return;
+        // The plane's chunks and its albedo on disk first, then its flag (io/checkpoint_file.h).
+        rec.spec_ds.write_slab({0}, {nt}, rec.specular_albedo.data());
+        cp->flush();
+        rec.done[plane.theta_i_index] = 1;
+        rec.done_ds.write_slab({0}, {nt}, rec.done.data());
+        cp->flush();
+        if (stop_requested(stop)) throw Interrupted("4D grid interrupted");
+      },
+      progress ? [&](double f) { progress("brdf4d", f); } : std::function<void(double)>{}, false, &rho,
+      cp ? std::function<bool(std::size_t)>([&](std::size_t i) { return rec.done[i] != 0; })
+         : std::function<bool(std::size_t)>{});
+  writer.finish(rho, rec.specular_albedo);
+  rep.compute_seconds = st.compute_seconds;
+  rep.write_seconds = st.sink_seconds;
+  rep.rho_evaluations = st.rho_evaluations;
+  rep.fast_kernel = st.fast_kernel;
+  rep.raw_bytes = writer.raw_bytes();
+  rep.stored_bytes = writer.stored_bytes();
+  rep.grid_seconds = since(tg);
+}
+
+}  // namespace
+
 Grid4DJobReport run_grid4d_job(const Scene& scene_in, const std::string& path, int deflate_level,
-                               const ProgressFn& progress) {
+                               const ProgressFn& progress, const CheckpointRequest& checkpoint) {
   const auto t0 = std::chrono::steady_clock::now();
-  auto since = [](std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  };
   Scene scene = scene_in;
   const BrdfRequest request = scene.brdf ? *scene.brdf : BrdfRequest{};
   scene.brdf.reset();  // run_job computes the r-tables only
-  const JobResult job = run_job(scene, progress);
-  Grid4DJobReport rep;
-  rep.rtable_seconds = since(t0);
-  rep.threads = job.threads;
   const Axes4D axes = uniform_axes_4d(request.theta_step_deg, request.phi_step_deg);
+  Grid4DJobReport rep;
   rep.n_theta = axes.theta_deg.size();
   rep.n_phi = axes.phi_deg.size();
   rep.cells = axes.cells();
+
+  // With a checkpoint: open it (or refuse) before any computation, and set up /brdf4d in it at once.
+  std::optional<CheckpointFile> cp;
+  std::unique_ptr<Brdf4DWriter> writer;
+  PlaneRecords rec;
+  const int threads_hint = scene.threads > 0 ? scene.threads : 0;
+  if (checkpoint.enabled) {
+    cp.emplace(path, checkpoint.fingerprint, scene_in.source.dump(), checkpoint.policy, checkpoint.note);
+    writer = open_writer(cp->root(), axes, Brdf4DStorage{deflate_level, threads_hint}, &*cp, rec);
+  }
+
+  const JobResult job = run_job(scene, progress, JobCheckpoint{nullptr, checkpoint.stop});
+  if (stop_requested(checkpoint.stop)) throw Interrupted("interrupted after the r-tables");
+  rep.rtable_seconds = since(t0);
+  rep.threads = job.threads;
   std::vector<std::string> effects = job.effects;
   effects.push_back("brdf4d");
   Provenance prov{effects, scene.tolerance, job.threads, 0.0};
-  write_result_file(path, scene_in, *job.model, job.rtables, nullptr, prov, [&](const h5::Group& root) {
-    if (wants_spectral_rtable(scene_in)) write_spectral_rtables(root, scene_in, job.rtables);
-    const auto tg = std::chrono::steady_clock::now();
-    Brdf4DWriter writer(root, axes, Brdf4DStorage{deflate_level, job.threads});
-    std::vector<double> spec(axes.theta_deg.size());
-    const auto tr = std::chrono::steady_clock::now();
-    const RhoSurfOnAxes rho = rho_surf_on_axes(*job.model, axes, scene.tolerance, job.threads);
-    const double rho_seconds = since(tr);
-    const Grid4DStats st = compute_brdf_grid4d(
-        *job.model, axes, scene.tolerance, job.threads,
-        [&](const Plane4D& plane) {
-          spec[plane.theta_i_index] = plane.specular_albedo[0];
-          writer.write_plane(plane);
-        },
-        progress ? [&](double f) { progress("brdf4d", f); } : std::function<void(double)>{}, false, &rho);
-    writer.finish(rho, spec);
-    rep.rho_seconds = rho_seconds;
-    rep.compute_seconds = st.compute_seconds;
-    rep.write_seconds = st.sink_seconds;
-    rep.rho_evaluations = st.rho_evaluations;
-    rep.fast_kernel = st.fast_kernel;
-    rep.raw_bytes = writer.raw_bytes();
-    rep.stored_bytes = writer.stored_bytes();
-    rep.grid_seconds = since(tg);
+  if (cp) {
+    stream_grid(*writer, rec, job, scene, axes, progress, &*cp, checkpoint.stop, rep);
+    writer.reset();
+    rec = PlaneRecords{};
     prov.wall_time_s = since(t0);
-  });
+    write_result_groups(cp->root(), scene_in, *job.model, job.rtables, nullptr, prov, [&](const h5::Group& root) {
+      if (wants_spectral_rtable(scene_in)) write_spectral_rtables(root, scene_in, job.rtables);
+    });
+    cp->commit();
+  } else {
+    write_result_file(path, scene_in, *job.model, job.rtables, nullptr, prov, [&](const h5::Group& root) {
+      if (wants_spectral_rtable(scene_in)) write_spectral_rtables(root, scene_in, job.rtables);
+      PlaneRecords none;
+      Brdf4DWriter w(root, axes, Brdf4DStorage{deflate_level, job.threads});
+      none.done.assign(axes.theta_deg.size(), 0);
+      none.specular_albedo.assign(axes.theta_deg.size(), 0.0);
+      stream_grid(w, none, job, scene, axes, progress, nullptr, nullptr, rep);
+      prov.wall_time_s = since(t0);
+    });
+  }
   rep.total_seconds = since(t0);
   return rep;
 }

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <omp.h>
 
+#include "grids/interrupt.h"
+
 namespace rb {
 
 namespace {
@@ -11,7 +13,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 // Second order (grids/second_order.h): the rho_surf correction once per job, then the table under error control.
-RTable rtable_with_second_order(const Scene& scene, JobResult& out, double angle_deg) {
+RTable rtable_with_second_order(const Scene& scene, JobResult& out, double angle_deg, const SecondOrderCheckpoint& ck) {
   if (std::find(out.effects.begin(), out.effects.end(), "second_order") == out.effects.end()) {
     const auto t0 = std::chrono::steady_clock::now();
     const SecondOrderSettings& so = scene.second_order;
@@ -22,9 +24,9 @@ RTable rtable_with_second_order(const Scene& scene, JobResult& out, double angle
     out.effects.push_back("second_order");
   }
   return compute_rtable_second_order(*out.model, out.rho_surf, angle_deg, scene.second_order,
-                                     out.rho_surf_second_order, out.threads);
+                                     out.rho_surf_second_order, out.threads, ck);
 }
-void add_second_order_to_grid(const Scene& scene, JobResult& out) {
+void add_second_order_to_grid(const Scene& scene, JobResult& out, const SecondOrderCheckpoint& ck) {
   if (out.rho_surf_second_order.values().empty() && scene.surface.alpha_v > 0) {
     const SecondOrderSettings& so = scene.second_order;
     out.rho_surf_second_order = SecondOrderAlbedoCurve(*out.model, so.seed, so.rho_nodes, so.rho_paths, out.threads);
@@ -32,11 +34,21 @@ void add_second_order_to_grid(const Scene& scene, JobResult& out) {
   if (std::find(out.effects.begin(), out.effects.end(), "second_order") == out.effects.end())
     out.effects.push_back("second_order");
   add_brdf_second_order(*out.brdf, *out.model, out.rho_surf, scene.second_order, out.rho_surf_second_order,
-                        out.threads);
+                        out.threads, ck);
 }
 }  // namespace
 
-JobResult run_job(const Scene& scene, const ProgressFn& progress) {
+std::vector<double> job_rtable_angles(const Scene& scene) {
+  std::vector<double> angles = scene.rtable ? scene.rtable->observation_angles_deg : std::vector<double>{1.0};
+  std::sort(angles.begin(), angles.end());
+  angles.erase(std::unique(angles.begin(), angles.end()), angles.end());
+  return angles;
+}
+
+JobResult run_job(const Scene& scene, const ProgressFn& progress, const JobCheckpoint& checkpoint) {
+  auto check_stop = [&](const char* stage) {
+    if (stop_requested(checkpoint.stop)) throw Interrupted(std::string("interrupted ") + stage);
+  };
   JobResult out;
   out.threads = scene.threads > 0 ? scene.threads : omp_get_max_threads();
   omp_set_num_threads(out.threads);
@@ -49,6 +61,7 @@ JobResult run_job(const Scene& scene, const ProgressFn& progress) {
   if (out.model->slopes().is_isotropic() || scene.surface.alpha_v > 0)
     out.rho_surf = RhoSurfTable(*out.model, scene.tolerance);
   out.rho_surf_seconds = seconds_since(t0);
+  check_stop("after the rho_surf table");
   out.effects.push_back("rough");
   if (scene.surface.alpha_v > 0) out.effects.push_back("volume");
   if (scene.surface.alpha_s > 0) out.effects.push_back("specular_albedo");
@@ -62,8 +75,10 @@ JobResult run_job(const Scene& scene, const ProgressFn& progress) {
     angles.erase(std::unique(angles.begin(), angles.end()), angles.end());
     for (size_t a = 0; a < angles.size(); ++a) {
       if (progress) progress("rtable", static_cast<double>(a) / angles.size());
-      out.rtables.push_back(scene.second_order.enabled ? rtable_with_second_order(scene, out, angles[a])
+      const SecondOrderCheckpoint ck{checkpoint.second_order, static_cast<int>(a), checkpoint.stop};
+      out.rtables.push_back(scene.second_order.enabled ? rtable_with_second_order(scene, out, angles[a], ck)
                                                        : compute_rtable(*out.model, out.rho_surf, angles[a]));
+      if (a + 1 < angles.size()) check_stop("between r-tables");
     }
     out.rtable_seconds = seconds_since(t0);
   }
@@ -72,7 +87,10 @@ JobResult run_job(const Scene& scene, const ProgressFn& progress) {
     const AngularAxes axes = uniform_isotropic_axes(scene.brdf->theta_step_deg, scene.brdf->phi_step_deg);
     out.brdf = compute_brdf_grid(*out.model, out.rho_surf, axes, out.threads,
                                  progress ? [&](double f) { progress("brdf", f); } : std::function<void(double)>{});
-    if (scene.second_order.enabled && scene.second_order.brdf) add_second_order_to_grid(scene, out);
+    if (scene.second_order.enabled && scene.second_order.brdf) {
+      check_stop("after the first-order grid");
+      add_second_order_to_grid(scene, out, {checkpoint.second_order, kBrdfSecondOrderTable, checkpoint.stop});
+    }
     out.brdf_seconds = seconds_since(t0);
   }
   if (progress) progress("done", 1.0);

@@ -32,6 +32,19 @@ struct JobResult {
   int threads = 1;
 };
 
-JobResult run_job(const Scene& scene, const ProgressFn& progress = {});
+// Checkpoint hooks of a job (docs/checkpoints.md): the store of the second-order estimates (table a = the a-th
+// r-table in increasing angle, kBrdfSecondOrderTable = the 3D grid's second order) and the stop request
+// (grids/interrupt.h), checked between the stages and between second-order cells; run_job then throws
+// Interrupted. Both null: no checkpoint, no interruption.
+struct JobCheckpoint {
+  SecondOrderCellStore* second_order = nullptr;
+  const std::atomic<bool>* stop = nullptr;
+};
+
+JobResult run_job(const Scene& scene, const ProgressFn& progress = {}, const JobCheckpoint& checkpoint = {});
+
+// The observation angles of the job's r-tables, in the order of JobResult::rtables: the scene's, sorted and
+// without repeats; 1 deg when the scene asks for no r-table.
+std::vector<double> job_rtable_angles(const Scene& scene);
 
 }  // namespace rb

@@ -1,0 +1,212 @@
+#!/usr/bin/python3
+"""Interrupted runs resume from their checkpoint with a result identical to an uninterrupted run (docs/checkpoints.md).
+
+Usage (ctest): test_resume.py ROADBRDF_BINARY SOURCE_DIR
+(a) a second-order r-table is stopped by SIGINT: exit status 130, no OUT, an OUT.partial; without --resume the
+    next run is refused (exit 2, naming --resume and --restart); --resume completes it and every dataset (and every
+    attribute but the timing ones) equals that of an uninterrupted run, bit for bit;
+(b) the same after SIGKILL (whatever was flushed is reused; an unreadable checkpoint would be started over);
+(c) the same for a 4D grid of an anisotropic scene stopped by SIGTERM (exit status 143);
+(d) --resume with a changed scene is refused (exit 2) and leaves the checkpoint as it was; --restart then runs it.
+The reference is an independent run of the same command; equality is checked on the raw bytes of every dataset.
+"""
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+import h5py
+import numpy as np
+
+binary, source = sys.argv[1], sys.argv[2]
+passed = failed = 0
+
+# Attributes that record when and how fast a run went, not what it computed (docs/checkpoints.md).
+TIMING_ATTRIBUTES = {("/provenance", "wall_time_s"), ("/provenance", "created_utc"), ("/provenance", "threads"),
+                     ("/rtable/terms/second_order", "seconds"), ("/rtable/terms/second_order", "summary_json")}
+
+
+def check(condition, what):
+    global passed, failed
+    if condition:
+        passed += 1
+    else:
+        failed += 1
+        print("FAIL:", what)
+
+
+def contents(path):
+    """{object path: (kind, dtype, shape, raw bytes)} and {(object path, attribute): value} of an HDF5 file."""
+    objects, attributes = {}, {}
+
+    def visit(name, obj):
+        key = "/" + name
+        if isinstance(obj, h5py.Dataset):
+            data = obj[()]
+            raw = data.tobytes() if isinstance(data, np.ndarray) else repr(data).encode()
+            objects[key] = ("dataset", str(obj.dtype), obj.shape, raw)
+        else:
+            objects[key] = ("group",)
+        for a, v in obj.attrs.items():
+            if a in ("DIMENSION_LIST", "REFERENCE_LIST"):  # object references: file offsets, not values
+                continue
+            attributes[(key, a)] = v.tobytes() if isinstance(v, np.ndarray) else v
+
+    with h5py.File(path, "r") as f:
+        for a, v in f.attrs.items():
+            attributes[("/", a)] = v
+        f.visititems(visit)
+    return objects, attributes
+
+
+def same_results(path, reference, what):
+    o1, a1 = contents(path)
+    o2, a2 = contents(reference)
+    check(sorted(o1) == sorted(o2), what + ": same groups and datasets")
+    differing = [k for k in o2 if k in o1 and o1[k] != o2[k]]
+    check(not differing, what + ": every dataset bit-identical (differ: %s)" % differing[:5])
+    check(any(v[0] == "dataset" for v in o2.values()), what + ": the reference has datasets")
+    attr_diff = [k for k in set(a1) | set(a2) if k not in TIMING_ATTRIBUTES and a1.get(k) != a2.get(k)]
+    check(not attr_diff, what + ": every attribute but the timing ones equal (differ: %s)" % attr_diff[:5])
+    check("checkpoint" not in o1 and "/checkpoint" not in o1, what + ": no /checkpoint group left")
+
+
+def run(args, timeout=120):
+    return subprocess.run([binary] + args, capture_output=True, text=True, timeout=timeout)
+
+
+def recorded_units(partial):
+    """(units recorded, units in all) of a checkpoint: second-order cells or 4D planes."""
+    with h5py.File(partial, "r") as f:
+        st = f["checkpoint"]
+        if "brdf4d" in st:
+            flags = st["brdf4d/planes_done"][()]
+            return int(np.sum(flags)), flags.size
+        flags = [g["done"][()] for g in st["second_order"].values()]
+        return int(sum(np.sum(d) for d in flags)), int(sum(d.size for d in flags))
+
+
+def interrupt(args, out, sig, delay):
+    """Starts the run and sends `sig` `delay` s after its checkpoint appears. Retries until the signal came while
+    the units were being computed: sooner if the run finished first, later if no unit was recorded yet (for
+    SIGKILL, which loses the last batch, that is accepted: what matters is the resume). Returns (status, stderr)."""
+    partial = out + ".partial"
+    status, err = None, "the run always finished before the signal"
+    for attempt in range(6):
+        for p in (out, partial):
+            if os.path.exists(p):
+                os.remove(p)
+        proc = subprocess.Popen([binary] + args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        t0 = time.time()
+        while not os.path.exists(partial) and proc.poll() is None and time.time() - t0 < 30:
+            time.sleep(0.005)
+        time.sleep(delay)
+        if proc.poll() is not None:
+            proc.communicate()
+            delay /= 2  # the run was faster than the delay: stop it sooner
+            continue
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=60)
+        status = proc.returncode
+        done, total = recorded_units(partial) if os.path.exists(partial) else (0, 1)
+        print("  signal %d after %.2f s: %d of %d units recorded" % (sig, delay, done, total))
+        if (0 < done < total) or sig == signal.SIGKILL and attempt >= 2:
+            return status, err
+        delay *= 1.6 if done == 0 else 0.6
+    return status, err
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    # ---- (a), (b): second-order r-table ------------------------------------------------------------------------
+    scene = {"surface": {"n": 1.5, "s": 0.5, "alpha_v": 0.3},
+             "accuracy": {"second_order": {"relative": 0.004, "absolute": 1e-7}}, "seed": 3}
+    sp = os.path.join(tmp, "scene.json")
+    json.dump(scene, open(sp, "w"))
+    ref = os.path.join(tmp, "ref.h5")
+    t0 = time.time()
+    r = run(["rtable", sp, "--quiet", "--threads", "2", "-o", ref])
+    ref_seconds = time.time() - t0
+    check(r.returncode == 0, "uninterrupted second-order r-table runs (%s)" % r.stderr.strip())
+    check(not os.path.exists(ref + ".partial"), "a completed run leaves no checkpoint")
+    print("uninterrupted second-order r-table: %.1f s" % ref_seconds)
+
+    out = os.path.join(tmp, "out.h5")
+    args = ["rtable", sp, "--quiet", "--threads", "2", "-o", out]
+    status, err = interrupt(args, out, signal.SIGINT, ref_seconds / 2)
+    check(status == 130, "SIGINT: exit status 130 (got %s: %s)" % (status, err.strip()))
+    check("interrupted; resume with:" in err and "--resume" in err, "SIGINT: the message tells how to resume")
+    check(not os.path.exists(out), "SIGINT: the target does not exist")
+    check(os.path.exists(out + ".partial"), "SIGINT: the checkpoint exists")
+    done, total = recorded_units(out + ".partial")
+    check(0 < done < total, "SIGINT: the checkpoint holds some but not all cells (%d of %d)" % (done, total))
+    r = run(args)
+    check(r.returncode == 2 and "--resume" in r.stderr and "--restart" in r.stderr,
+          "an existing checkpoint without --resume is refused with exit 2 (%s)" % r.stderr.strip())
+    check(os.path.exists(out + ".partial") and not os.path.exists(out), "the refused run changed nothing")
+    r = run(args + ["--resume"])
+    check(r.returncode == 0, "resume after SIGINT completes (%s)" % r.stderr.strip())
+    check("resumed" in r.stderr, "resume says how many cells it reused")
+    check(os.path.exists(out) and not os.path.exists(out + ".partial"), "resume renames the checkpoint to the target")
+    same_results(out, ref, "second order after SIGINT")
+
+    status, err = interrupt(args, out, signal.SIGKILL, ref_seconds / 2)
+    check(status == -signal.SIGKILL, "SIGKILL: the run was killed (%s)" % status)
+    check(not os.path.exists(out) and os.path.exists(out + ".partial"), "SIGKILL: no target, a checkpoint")
+    r = run(args + ["--resume"])
+    check(r.returncode == 0, "resume after SIGKILL completes (%s)" % r.stderr.strip())
+    same_results(out, ref, "second order after SIGKILL")
+
+    # ---- (d): a changed scene is refused -----------------------------------------------------------------------
+    status, err = interrupt(args, out, signal.SIGTERM, ref_seconds / 2)
+    check(status == 143, "SIGTERM: exit status 143 (got %s)" % status)
+    before = open(out + ".partial", "rb").read()
+    changed = json.loads(json.dumps(scene))
+    changed["surface"]["n"] = 1.6
+    json.dump(changed, open(sp, "w"))
+    r = run(args + ["--resume"])
+    check(r.returncode == 2 and "--restart" in r.stderr,
+          "resume with a changed scene: exit 2 naming --restart (%d: %s)" % (r.returncode, r.stderr.strip()))
+    check(open(out + ".partial", "rb").read() == before and not os.path.exists(out),
+          "the refused resume left the checkpoint untouched and wrote no target")
+    r = run(args + ["--resume", "--restart"])
+    check(r.returncode == 2, "--resume with --restart is bad input")
+    json.dump(scene, open(sp, "w"))
+    r = run(args + ["--restart"])
+    check(r.returncode == 0 and not os.path.exists(out + ".partial"), "--restart discards the checkpoint and runs")
+    same_results(out, ref, "second order after --restart")
+
+    # ---- (c): 4D grid of an anisotropic scene ----------------------------------------------------------------
+    slopes = {"type": "anisotropic_gaussian", "s_x": 0.7, "s_y": 2.0, "orientation_deg": 25}
+    grid_scene = {"surface": {"n": 1.5, "s": 1.0, "slopes": slopes},
+                  "outputs": {"brdf": {"theta_step_deg": 4.5, "phi_step_deg": 4.0}}}
+    gp = os.path.join(tmp, "grid.json")
+    json.dump(grid_scene, open(gp, "w"))
+    gref = os.path.join(tmp, "gref.h5")
+    t0 = time.time()
+    r = run(["grid", gp, "--quiet", "--threads", "2", "-o", gref])
+    grid_seconds = time.time() - t0
+    check(r.returncode == 0, "uninterrupted 4D grid runs (%s)" % r.stderr.strip())
+    print("uninterrupted 4D grid: %.1f s" % grid_seconds)
+    gout = os.path.join(tmp, "gout.h5")
+    gargs = ["grid", gp, "--quiet", "--threads", "2", "-o", gout]
+    status, err = interrupt(gargs, gout, signal.SIGTERM, grid_seconds * 0.7)
+    check(status == 143, "4D SIGTERM: exit status 143 (got %s: %s)" % (status, err.strip()))
+    check(not os.path.exists(gout) and os.path.exists(gout + ".partial"), "4D SIGTERM: no target, a checkpoint")
+    done, total = recorded_units(gout + ".partial")
+    check(0 < done < total, "4D SIGTERM: some but not all planes recorded (%d of %d)" % (done, total))
+    r = run(gargs + ["--resume"])
+    check(r.returncode == 0, "4D resume completes (%s)" % r.stderr.strip())
+    same_results(gout, gref, "4D grid after SIGTERM")
+    status, err = interrupt(gargs, gout, signal.SIGKILL, grid_seconds * 0.7)
+    check(status == -signal.SIGKILL, "4D SIGKILL: the run was killed (%s)" % status)
+    r = run(gargs + ["--resume"])
+    check(r.returncode == 0, "4D resume after SIGKILL completes (%s)" % r.stderr.strip())
+    same_results(gout, gref, "4D grid after SIGKILL")
+    r = run(["grid", gp, "--quiet", "--threads", "2", "-o", os.path.join(tmp, "fresh.h5"), "--resume"])
+    check(r.returncode == 0, "--resume without a checkpoint simply runs")
+
+print("%d passed, %d failed" % (passed, failed))
+sys.exit(1 if failed else 0)
