@@ -159,6 +159,13 @@ with tempfile.TemporaryDirectory() as tmp:
     check(r.returncode == 0, "resume after SIGKILL completes (%s)" % r.stderr.strip())
     same_results(out, ref, "second order after SIGKILL")
 
+    # An unreadable checkpoint (a kill in the middle of HDF5's metadata writes) is reported and started over.
+    open(out + ".partial", "wb").write(b"\x89HDF\r\n\x1a\n" + b"\0" * 100)
+    r = run(args + ["--resume"])
+    check(r.returncode == 0 and "not usable" in r.stderr and "starting over" in r.stderr,
+          "resume of an unreadable checkpoint starts over (%s)" % r.stderr.strip())
+    same_results(out, ref, "second order after an unreadable checkpoint")
+
     # ---- (d): a changed scene is refused -----------------------------------------------------------------------
     status, err = interrupt(args, out, signal.SIGTERM, ref_seconds / 2)
     check(status == 143, "SIGTERM: exit status 143 (got %s)" % status)
