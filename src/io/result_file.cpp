@@ -233,6 +233,10 @@ void write_result_file(const std::string& path, const Scene& scene, const Embrec
   out.commit();
 }
 
+void write_rtable_group(const h5::Group& root, const Scene& scene, const std::vector<RTable>& rtables) {
+  write_rtables(root, rtables, scene.second_order);
+}
+
 void write_result_groups(const h5::Group& root, const Scene& scene, const EmbrechtsModel& model,
                          const std::vector<RTable>& rtables, const BrdfGrid* brdf, const Provenance& provenance,
                          const std::function<void(const h5::Group& root)>& extra) {

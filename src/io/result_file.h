@@ -36,6 +36,10 @@ void write_result_file(const std::string& path, const Scene& scene, const Embrec
                        const std::vector<RTable>& rtables, const BrdfGrid* brdf, const Provenance& provenance,
                        const std::function<void(const h5::Group& root)>& extra);
 
+// /rtable alone, exactly as write_result_groups writes it (for a checkpoint that keeps the r-tables of a long
+// job, plan/grid4d_job.cpp; write_result_groups is then called with no r-tables).
+void write_rtable_group(const h5::Group& root, const Scene& scene, const std::vector<RTable>& rtables);
+
 // The groups of write_result_file (/rtable, /brdf, extra's, /surface, /provenance) written into `root` of a file
 // the caller owns, creates and commits: for runs that build their result in a checkpoint file
 // (io/checkpoint_file.h). The group handles are closed when it returns. Throws like write_result_file.

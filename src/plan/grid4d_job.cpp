@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <memory>
+#include <omp.h>
 #include <optional>
 
 #include "grids/brdf_grid4d.h"
@@ -36,12 +37,16 @@ std::unique_ptr<Brdf4DWriter> open_writer(const h5::Group& root, const Axes4D& a
   rec.done.assign(nt, 0);
   rec.specular_albedo.assign(nt, 0.0);
   if (cp && cp->resumed()) {
-    // A run killed while writing its final groups may have left some: they are written again.
-    cp->clear_results({"brdf4d"});
+    // A run killed while writing its final groups may have left some: they are written again. The r-tables stay
+    // if they were recorded as complete (see run_grid4d_job).
+    const h5::Group st = cp->state();
+    if (st.has_attribute("rtables_done") && st.read_int64_attribute("rtables_done") == 1)
+      cp->clear_results({"brdf4d", "rtable"});
+    else
+      cp->clear_results({"brdf4d"});
     for (const char* name : {"brdf4d/rho_surf", "brdf4d/specular_albedo"})
       if (root.exists(name)) root.remove(name);
     auto writer = std::make_unique<Brdf4DWriter>(Brdf4DWriter::Reopen{}, root, axes, storage);
-    const h5::Group st = cp->state();
     rec.done_ds = st.open_dataset("brdf4d/planes_done");
     rec.spec_ds = st.open_dataset("brdf4d/specular_albedo");
     if (rec.done_ds.size() != nt || rec.spec_ds.size() != nt)
@@ -125,7 +130,29 @@ Grid4DJobReport run_grid4d_job(const Scene& scene_in, const std::string& path, i
     writer = open_writer(cp->root(), axes, Brdf4DStorage{deflate_level, threads_hint}, &*cp, rec);
   }
 
-  const JobResult job = run_job(scene, progress, JobCheckpoint{nullptr, checkpoint.stop});
+  // The r-tables. A checkpoint keeps them once written (for an anisotropic scene with a volume term the rho_surf
+  // table behind them costs minutes): a resumed run then only rebuilds the model.
+  JobResult job;
+  const bool rtables_kept = cp && cp->resumed() && cp->state().has_attribute("rtables_done") &&
+                            cp->state().read_int64_attribute("rtables_done") == 1;
+  if (rtables_kept) {
+    job.model = make_model(scene);
+    job.threads = scene.threads > 0 ? scene.threads : omp_get_max_threads();
+    omp_set_num_threads(job.threads);
+    job.effects = nlohmann::json::parse(cp->state().read_string_attribute("effects")).get<std::vector<std::string>>();
+  } else {
+    job = run_job(scene, progress, JobCheckpoint{nullptr, checkpoint.stop});
+    if (cp) {
+      // The tables first (flush), then the record that they are complete (flush).
+      write_rtable_group(cp->root(), scene_in, job.rtables);
+      if (wants_spectral_rtable(scene_in)) write_spectral_rtables(cp->root(), scene_in, job.rtables);
+      cp->flush();
+      const h5::Group st = cp->state();
+      st.set_attribute("effects", nlohmann::json(job.effects).dump());
+      st.set_attribute("rtables_done", std::int64_t{1});
+      cp->flush();
+    }
+  }
   if (stop_requested(checkpoint.stop)) throw Interrupted("interrupted after the r-tables");
   rep.rtable_seconds = since(t0);
   rep.threads = job.threads;
@@ -137,9 +164,8 @@ Grid4DJobReport run_grid4d_job(const Scene& scene_in, const std::string& path, i
     writer.reset();
     rec = PlaneRecords{};
     prov.wall_time_s = since(t0);
-    write_result_groups(cp->root(), scene_in, *job.model, job.rtables, nullptr, prov, [&](const h5::Group& root) {
-      if (wants_spectral_rtable(scene_in)) write_spectral_rtables(root, scene_in, job.rtables);
-    });
+    // /rtable is in the checkpoint already: the remaining groups.
+    write_result_groups(cp->root(), scene_in, *job.model, {}, nullptr, prov, {});
     cp->commit();
   } else {
     write_result_file(path, scene_in, *job.model, job.rtables, nullptr, prov, [&](const h5::Group& root) {
