@@ -149,7 +149,7 @@ struct CheckpointSecondOrderStore::Data {
   long n = 0;
   std::vector<double> cells;        // (n, 4)
   std::vector<std::uint8_t> done;   // flags as written to the file
-  std::vector<std::uint8_t> fresh;  // recorded in memory, not yet flagged in the file
+  std::vector<long> pending;        // cells recorded in memory, not yet written
   h5::Dataset cells_ds, done_ds;
 };
 
@@ -182,7 +182,6 @@ CheckpointSecondOrderStore::CheckpointSecondOrderStore(const CheckpointFile& fil
       d.cells_ds.set_attribute("columns", "value, std_error, paths, at_budget");
       d.done_ds = h5::write_dataset(g, "done", {n}, d.done.data());
     }
-    d.fresh.assign(t.cells, 0);
     data_.push_back(std::move(d));
   }
   file_.flush();
@@ -208,7 +207,7 @@ void CheckpointSecondOrderStore::record(int table, long cell, const SecondOrderC
     row[1] = e.std_error;
     row[2] = static_cast<double>(e.paths);
     row[3] = e.at_budget ? 1.0 : 0.0;
-    d.fresh[cell] = 1;
+    d.pending.push_back(cell);
     ++unwritten_;
     if (unwritten_ >= flush_cells_ || now_seconds() - last_flush_ >= flush_seconds_) flush();
     return;
@@ -218,11 +217,16 @@ void CheckpointSecondOrderStore::record(int table, long cell, const SecondOrderC
 void CheckpointSecondOrderStore::flush() {
   if (unwritten_ > 0) {
     // Data first and flushed, then the flags: a kill in between loses the batch but never flags an unwritten cell.
-    for (Data& d : data_) d.cells_ds.write_slab({0, 0}, {static_cast<hsize_t>(d.n), 4}, d.cells.data());
+    // Row by row: a batch costs its own size, not the table's (a fine grid has millions of cells).
+    for (Data& d : data_)
+      for (long c : d.pending) d.cells_ds.write_slab({static_cast<hsize_t>(c), 0}, {1, 4}, &d.cells[4 * c]);
     file_.flush();
     for (Data& d : data_) {
-      for (long c = 0; c < d.n; ++c) d.done[c] |= d.fresh[c];
-      d.done_ds.write_slab({0}, {static_cast<hsize_t>(d.n)}, d.done.data());
+      for (long c : d.pending) {
+        d.done[c] = 1;
+        d.done_ds.write_slab({static_cast<hsize_t>(c)}, {1}, &d.done[c]);
+      }
+      d.pending.clear();
     }
     unwritten_ = 0;
   }
