@@ -79,7 +79,16 @@ def run(args, timeout=120):
 
 
 def recorded_units(partial):
-    """(units recorded, units in all) of a checkpoint: second-order cells or 4D planes."""
+    """(units recorded, units in all) of a checkpoint: second-order cells or 4D planes; (0, 0) if h5py cannot read
+    it (possible after SIGKILL, docs/checkpoints.md: the resume then starts over)."""
+    try:
+        return read_recorded_units(partial)
+    except (OSError, KeyError) as e:
+        print("  checkpoint unreadable:", str(e)[:100])
+        return 0, 0
+
+
+def read_recorded_units(partial):
     with h5py.File(partial, "r") as f:
         st = f["checkpoint"]
         if "brdf4d" in st:
@@ -111,7 +120,11 @@ def interrupt(args, out, sig, delay):
         proc.send_signal(sig)
         _, err = proc.communicate(timeout=60)
         status = proc.returncode
-        done, total = recorded_units(partial) if os.path.exists(partial) else (0, 1)
+        if not os.path.exists(partial):  # the signal came after the last unit: the run completed
+            print("  signal %d after %.2f s: the run completed (status %s)" % (sig, delay, status))
+            delay *= 0.6
+            continue
+        done, total = recorded_units(partial)
         print("  signal %d after %.2f s: %d of %d units recorded" % (sig, delay, done, total))
         if (0 < done < total) or sig == signal.SIGKILL and attempt >= 2:
             return status, err
