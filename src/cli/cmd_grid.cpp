@@ -69,6 +69,7 @@ Action add_grid_command(CLI::App& app) {
     const JobResult job = run_job(scene, make_progress(opt->quiet));
     const auto t1 = std::chrono::steady_clock::now();
     Provenance prov{job.effects, scene.tolerance, job.threads, std::chrono::duration<double>(t1 - t0).count()};
+    record_plan(job.plan, prov);
     write_result_file(opt->output, scene, *job.model, job.rtables, &*job.brdf, prov, [&](const h5::Group& root) {
       if (wants_spectral_rtable(scene)) write_spectral_rtables(root, scene, job.rtables);
     });

@@ -66,10 +66,13 @@ Action add_rtable_command(CLI::App& app) {
     Scene scene = load_scene_or_default(opt->scene_path);
     apply_overrides(scene, opt->alphas, opt->tolerance, opt->threads);
     if (opt->seed >= 0) scene.seed = scene.second_order.seed = static_cast<unsigned long long>(opt->seed);
-    if (opt->second_order || opt->second_order_relative > 0) scene.second_order.enabled = true;
+    if (opt->second_order || opt->second_order_relative > 0)
+      scene.second_order.enabled = scene.second_order_explicit = true;  // the planner keeps an explicit choice
     if (opt->second_order_relative > 0) scene.second_order.relative = opt->second_order_relative;
     if (opt->seed >= 0) scene.source["seed"] = opt->seed;
-    if (scene.second_order.enabled) {  // the provenance records what was run, not only what the file said
+    // The provenance records what was run, not only what the file said (a choice left to the effect planner is
+    // recorded in /provenance/plan instead).
+    if (scene.second_order.enabled && scene.second_order_explicit) {
       const SecondOrderSettings& so = scene.second_order;
       scene.source["accuracy"]["second_order"] = {{"enabled", true},          {"absolute", so.absolute},
                                                   {"relative", so.relative},  {"min_paths", so.min_paths},
@@ -82,6 +85,7 @@ Action add_rtable_command(CLI::App& app) {
     if (!opt->output.empty()) {
       Provenance prov{job.effects, scene.tolerance, job.threads,
                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
+      record_plan(job.plan, prov);
       write_result_file(opt->output, scene, *job.model, job.rtables, nullptr, prov, [&](const h5::Group& root) {
         if (wants_spectral_rtable(scene)) write_spectral_rtables(root, scene, job.rtables);
       });

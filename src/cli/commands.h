@@ -16,5 +16,7 @@ Action add_fit_command(CLI::App& app);
 Action add_export_command(CLI::App& app);
 Action add_orders_command(CLI::App& app);
 Action add_plane_command(CLI::App& app);
+Action add_plan_command(CLI::App& app);
+Action add_accuracy_command(CLI::App& app);
 
 }  // namespace rb::cli

@@ -32,6 +32,10 @@ int main(int argc, char** argv) {
   add("export", "convert an r-table between formats (.csv, .txt, .rtb; input also .h5)", add_export_command);
   add("orders", "directional albedo per scattering order from the Smith random walk (CSV)", add_orders_command);
   add("plane", "luminance factor in the plane of incidence, first and second order (HDF5)", add_plane_command);
+  add("plan", "print which effects a scene's job simulates, and the bound that justifies each one skipped",
+      add_plan_command);
+  add("accuracy", "accuracy versus time: error and wall time over ladders of tolerances (CSV, PNG plot)",
+      add_accuracy_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -253,6 +253,16 @@ void write_result_file(const std::string& path, const Scene& scene, const Embrec
     prov.set_attribute("wall_time_s", provenance.wall_time_s);
     prov.set_attribute("created_utc", utc_timestamp());
     prov.set_attribute("seed", static_cast<std::int64_t>(scene.seed));
+    if (!provenance.plan_json.empty()) {
+      prov.set_attribute("plan", provenance.plan_json);
+      nlohmann::json names = nlohmann::json::array();
+      for (const Provenance::SkippedEffect& e : provenance.skipped) {
+        names.push_back(e.name);
+        prov.set_attribute("skipped_" + e.name + "_bound", e.bound);
+        prov.set_attribute("skipped_" + e.name + "_bound_kind", e.bound_kind);
+      }
+      prov.set_attribute("skipped_effects", names.dump());
+    }
     }  // every group and dataset handle is closed here, before the file
     file.close();
   }

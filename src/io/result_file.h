@@ -3,6 +3,7 @@
 // folder and renamed when complete, so that a failure never leaves a partial file at the target name.
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "grids/brdf_grid.h"
@@ -16,10 +17,26 @@ namespace rb {
 std::string utc_timestamp();
 
 struct Provenance {
+  // Not an aggregate since the plan members were added, so that Provenance{effects, tolerance, threads, wall}
+  // keeps working without -Wmissing-field-initializers.
+  Provenance(std::vector<std::string> effects_ = {}, double tolerance_ = 1e-6, int threads_ = 1,
+             double wall_time_s_ = 0)
+      : effects(std::move(effects_)), tolerance(tolerance_), threads(threads_), wall_time_s(wall_time_s_) {}
   std::vector<std::string> effects;
   double tolerance = 1e-6;
   int threads = 1;
   double wall_time_s = 0;
+  // The effect plan (plan/effect_plan.h, plan_to_json) as JSON text, written as /provenance/plan; empty: no plan
+  // attributes are written.
+  std::string plan_json;
+  // The effects the plan left out, each with the bound that justified it (NaN if none): /provenance attributes
+  // skipped_effects (JSON list of names), skipped_<name>_bound and skipped_<name>_bound_kind.
+  struct SkippedEffect {
+    std::string name;
+    double bound = 0;
+    std::string bound_kind;
+  };
+  std::vector<SkippedEffect> skipped;
 };
 
 // Throws std::runtime_error (with the HDF5 or system message) on failure; the target is then untouched.

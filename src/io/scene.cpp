@@ -261,6 +261,9 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
   scene.threads = j.value("threads", 0);
   scene.seed = j.value("seed", 1ULL);
   scene.second_order = parse_second_order(j, scene.seed);
+  scene.second_order_explicit = j.contains("accuracy") && j["accuracy"].contains("second_order") &&
+                                j["accuracy"]["second_order"].contains("enabled");
+  scene.auto_effects = j.contains("accuracy") && j["accuracy"].value("effects", std::string("requested")) == "auto";
   return scene;
 }
 

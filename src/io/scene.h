@@ -41,6 +41,12 @@ struct Scene {
   int threads = 0;
   unsigned long long seed = 1;
   SecondOrderSettings second_order;  // accuracy.second_order (off unless enabled); its seed is `seed`
+  // True when the user chose second order on or off explicitly (accuracy.second_order.enabled given, or the
+  // command line asked); then the effect planner (plan/effect_plan.h) keeps the choice.
+  bool second_order_explicit = false;
+  // accuracy.effects = "auto": the effect planner decides every effect from its estimated size, second order
+  // included when the scene does not mention it; "requested" (default, false): effects as the scene asks.
+  bool auto_effects = false;
   nlohmann::json source;  // the scene as given (after defaults), for provenance
 };
 

@@ -7,6 +7,7 @@
 #include "io/result_file.h"
 #include "io/rtable_spectral.h"
 #include "model/geometry.h"
+#include "plan/effect_plan.h"
 
 namespace rb {
 
@@ -32,6 +33,17 @@ Grid4DJobReport run_grid4d_job(const Scene& scene_in, const std::string& path, i
   std::vector<std::string> effects = job.effects;
   effects.push_back("brdf4d");
   Provenance prov{effects, scene.tolerance, job.threads, 0.0};
+  {
+    // The plan of the scene as run here (run_job planned it without its grid): the 4D grid is this job's.
+    PlanOptions plan_options;
+    plan_options.pilot_always = false;
+    plan_options.force_4d = true;
+    plan_options.threads = job.threads;
+    const bool have_rho = job.model->slopes().is_isotropic() || scene.surface.alpha_v > 0;
+    Scene planned = scene_in;
+    planned.brdf = request;
+    record_plan(plan_effects(planned, plan_options, have_rho ? &job.rho_surf : nullptr), prov);
+  }
   write_result_file(path, scene_in, *job.model, job.rtables, nullptr, prov, [&](const h5::Group& root) {
     if (wants_spectral_rtable(scene_in)) write_spectral_rtables(root, scene_in, job.rtables);
     const auto tg = std::chrono::steady_clock::now();

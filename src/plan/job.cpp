@@ -49,6 +49,16 @@ JobResult run_job(const Scene& scene, const ProgressFn& progress) {
   if (out.model->slopes().is_isotropic() || scene.surface.alpha_v > 0)
     out.rho_surf = RhoSurfTable(*out.model, scene.tolerance);
   out.rho_surf_seconds = seconds_since(t0);
+  {
+    // The effect plan (plan/effect_plan.h). Its second-order pilot runs only when the decision or the record
+    // needs it (second order requested or left to the planner), so a first-order table does not pay for it.
+    PlanOptions plan_options;
+    plan_options.pilot_always = false;
+    plan_options.threads = out.threads;
+    const bool have_rho = out.model->slopes().is_isotropic() || scene.surface.alpha_v > 0;
+    out.plan = plan_effects(scene, plan_options, have_rho ? &out.rho_surf : nullptr);
+  }
+  const bool second_order = out.plan.enabled("second_order");
   out.effects.push_back("rough");
   if (scene.surface.alpha_v > 0) out.effects.push_back("volume");
   if (scene.surface.alpha_s > 0) out.effects.push_back("specular_albedo");
@@ -62,7 +72,7 @@ JobResult run_job(const Scene& scene, const ProgressFn& progress) {
     angles.erase(std::unique(angles.begin(), angles.end()), angles.end());
     for (size_t a = 0; a < angles.size(); ++a) {
       if (progress) progress("rtable", static_cast<double>(a) / angles.size());
-      out.rtables.push_back(scene.second_order.enabled ? rtable_with_second_order(scene, out, angles[a])
+      out.rtables.push_back(second_order ? rtable_with_second_order(scene, out, angles[a])
                                                        : compute_rtable(*out.model, out.rho_surf, angles[a]));
     }
     out.rtable_seconds = seconds_since(t0);
@@ -72,7 +82,7 @@ JobResult run_job(const Scene& scene, const ProgressFn& progress) {
     const AngularAxes axes = uniform_isotropic_axes(scene.brdf->theta_step_deg, scene.brdf->phi_step_deg);
     out.brdf = compute_brdf_grid(*out.model, out.rho_surf, axes, out.threads,
                                  progress ? [&](double f) { progress("brdf", f); } : std::function<void(double)>{});
-    if (scene.second_order.enabled && scene.second_order.brdf) add_second_order_to_grid(scene, out);
+    if (second_order && scene.second_order.brdf) add_second_order_to_grid(scene, out);
     out.brdf_seconds = seconds_since(t0);
   }
   if (progress) progress("done", 1.0);

@@ -14,6 +14,7 @@
 #include "integrate/rho_surf.h"
 #include "io/scene.h"
 #include "model/embrechts.h"
+#include "plan/effect_plan.h"
 
 namespace rb {
 
@@ -30,8 +31,12 @@ struct JobResult {
   SecondOrderAlbedoCurve rho_surf_second_order;  // A a_2(theta) added to rho_surf (zero when second order is off)
   double rho_surf_second_order_seconds = 0;
   int threads = 1;
+  EffectPlan plan;  // what the job simulated and why (plan/effect_plan.h); run_job follows it
 };
 
+// Follows the effect plan of the scene (plan_effects, computed here with the job's rho_surf table): second order
+// runs when the plan enables it (which is scene.second_order.enabled unless the planner decides, see
+// plan/effect_plan.h).
 JobResult run_job(const Scene& scene, const ProgressFn& progress = {});
 
 }  // namespace rb

@@ -1,0 +1,65 @@
+#pragma once
+// Accuracy versus time (`roadbrdf accuracy`): a scene's r-table computed at ladders of accuracy settings, each
+// rung's actual error measured against a reference run at a much tighter setting, and its wall time.
+//
+// Studies (one row each per rung, see AccuracyRow):
+//   quadrature    rho_surf cache + r-table at relative tolerance tol (RhoSurfTable(model, tol), the scene's
+//                 accuracy.tolerance); reference: the same at reference_tolerance (1e-10). Error: max over the 580
+//                 cells of |r - r_ref| / r_ref, and |Q0 - Q0_ref| / Q0_ref (trapezoidal Q0 of the standard
+//                 staircase, as published) and of Q0_exact. Time: median wall time of `repeats` runs.
+//                 Only the volume term depends on this tolerance (through rho_surf).
+//   second_order  the r-table with second order at standard-error target `relative` (min_paths lowered to
+//                 so_min_paths so that the target, not the minimum, decides); reference: relative =
+//                 so_reference_relative with another seed (independent noise) and 16x the rho_surf-correction paths.
+//                 Error as above (it includes the reference's own noise, about so_reference_relative). Time: wall
+//                 time of one run (rho_surf, its order-2 correction, the cells). reported_stderr: the run's own
+//                 worst standard error / first-order r.
+//   order         the cost of the scattering order: order 1 (the first-order table at the scene's tolerance; its
+//                 "error" is what it leaves out: max |r_1 - r_ref| / r_ref against the second-order reference) and
+//                 order 1+2 at the scene's accuracy.second_order.relative.
+//   grid          the dense 3D grid (first order) at theta and phi steps `step` deg: cells and median wall time of
+//                 compute_brdf_grid (isotropic slopes only). No error column.
+// Every time is wall time on the threads given; the machine's load is the caller's to report.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "io/scene.h"
+
+namespace rb {
+
+struct AccuracyRow {
+  std::string study;      // quadrature, second_order, order, grid
+  double parameter = 0;   // tolerance, relative target, order (1 or 2), or grid step (deg)
+  double cells = 0;       // cells computed (580 per r-table; grid cells)
+  double max_rel_error_r = -1;   // -1 (written empty) where not measured
+  double rel_error_Q0 = -1;
+  double rel_error_Q0_exact = -1;
+  double wall_s = 0;      // median over runs
+  int runs = 1;
+  double reported_stderr = -1;  // second order: worst standard error / first-order r reported by the run
+  long paths = 0;               // second order: paths spent on the cells
+};
+
+struct AccuracyLadder {
+  std::vector<double> quadrature{1e-2, 1e-3, 1e-4, 1e-5, 1e-6};
+  double reference_tolerance = 1e-10;
+  std::vector<double> second_order{0.1, 0.03, 0.01, 0.003};
+  double so_reference_relative = 0.001;
+  long so_min_paths = 256;
+  bool order = true;
+  std::vector<double> grid_steps{2.0, 1.0, 0.5};
+  int repeats = 5;       // runs per cheap rung (quadrature, order 1, grid); second-order rungs run once
+  double observation_angle_deg = 1.0;
+  int threads = 0;       // <= 0: the scene's, else all cores
+};
+
+// Runs the studies; progress (optional) gets a line per finished rung.
+std::vector<AccuracyRow> run_accuracy_study(const Scene& scene, const AccuracyLadder& ladder,
+                                            const std::function<void(const std::string&)>& progress = {});
+
+// The rows as CSV with a header line: study,parameter,cells,max_rel_error_r,rel_error_Q0,rel_error_Q0_exact,
+// wall_s,runs,reported_stderr,paths (unmeasured values empty).
+std::string accuracy_csv(const std::vector<AccuracyRow>& rows);
+
+}  // namespace rb

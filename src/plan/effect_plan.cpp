@@ -1,0 +1,385 @@
+#include "plan/effect_plan.h"
+
+#include <algorithm>
+#include <chrono>
+#include <fmt/format.h>
+#include <omp.h>
+#include <stdexcept>
+
+#include "grids/rtable.h"
+#include "grids/second_order.h"
+#include "grids/standard_grid.h"
+#include "io/rtable_spectral.h"
+#include "model/geometry.h"
+#include "plan/grid4d_job.h"
+#include "scatter/random_walk.h"
+
+namespace rb {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Streams of the pilot: far from those of the real estimate (r-table cells < 2^37, rho_surf 2^62 + k, grids
+// 2^61 + c), so the pilot neither reuses nor predicts the paths of the run it plans.
+constexpr std::uint64_t kPilotStreamBase = std::uint64_t{1} << 60;
+constexpr std::uint64_t kPilotSeedSalt = 0x5049'4C4F'5421ull;  // "PILOT!"
+
+bool has_walk(const EmbrechtsModel& model) { return model.slopes().name() == "gaussian"; }
+
+EffectDecision decision(const char* name, bool enabled, std::string reason, double bound = kNaN,
+                        std::string bound_kind = {}) {
+  EffectDecision d;
+  d.name = name;
+  d.enabled = enabled;
+  d.reason = std::move(reason);
+  d.bound = bound;
+  d.bound_kind = std::move(bound_kind);
+  return d;
+}
+
+bool source_is_object(const nlohmann::json& j, const char* group, const char* key) {
+  return j.contains(group) && j[group].is_object() && j[group].contains(key) && j[group][key].is_object();
+}
+
+// Largest |r(beta) - r(-beta)| of the rough term over the cells, relative to the largest r of the table: how far
+// the beta in [0, 180] half of the r-table is from the whole for anisotropic slopes (0 for isotropic ones).
+double rtable_mirror_asymmetry(const EmbrechtsModel& model, const std::vector<double>& angles_deg) {
+  double worst = 0.0;
+  for (double a : angles_deg) {
+    const Vec3 w_o = road_observer_direction(deg_to_rad(a));
+    double max_r = 0.0, max_diff = 0.0;
+    for (double t : kStandardTanGamma)
+      for (double b : kStandardBetaDeg) {
+        const double beta = deg_to_rad(b);
+        const Vec3 plus = road_light_direction_tan(t, beta), minus = road_light_direction_tan(t, -beta);
+        const double c3 = plus.z * plus.z * plus.z;
+        const double rp = model.rough(plus, w_o) * c3, rm = model.rough(minus, w_o) * c3;
+        max_r = std::max({max_r, rp, rm});
+        max_diff = std::max(max_diff, std::abs(rp - rm));
+      }
+    if (max_r > 0.0) worst = std::max(worst, max_diff / max_r);
+  }
+  return worst;
+}
+}  // namespace
+
+const EffectDecision& EffectPlan::at(std::string_view name) const {
+  for (const EffectDecision& d : effects)
+    if (d.name == name) return d;
+  throw std::out_of_range("effect plan: no effect '" + std::string(name) + "'");
+}
+
+std::vector<std::string> EffectPlan::skipped() const {
+  std::vector<std::string> out;
+  for (const EffectDecision& d : effects)
+    if (!d.enabled) out.push_back(d.name);
+  return out;
+}
+
+std::vector<double> planned_observation_angles(const Scene& scene) {
+  std::vector<double> angles = scene.rtable ? scene.rtable->observation_angles_deg : std::vector<double>{1.0};
+  std::sort(angles.begin(), angles.end());
+  angles.erase(std::unique(angles.begin(), angles.end()), angles.end());
+  return angles;
+}
+
+double rtable_mirror_distance_deg(double alpha_deg, int* cell) {
+  // The light direction whose mirror image is the observer w_o = (-cos a, 0, sin a): w_m = (cos a, 0, sin a),
+  // i.e. beta = 0 and gamma = 90 deg - alpha (CONVENTIONS.md, road geometry).
+  const double a = deg_to_rad(alpha_deg);
+  const Vec3 w_m{std::cos(a), 0.0, std::sin(a)};
+  double best = 1e300;
+  int best_cell = -1;
+  for (size_t i = 0; i < kStandardTanCount; ++i)
+    for (size_t j = 0; j < kStandardBetaCount; ++j) {
+      const Vec3 w_i = road_light_direction_tan(kStandardTanGamma[i], deg_to_rad(kStandardBetaDeg[j]));
+      // The angle from |cross| and dot (atan2): accurate for small angles, where acos(dot) is not.
+      const double d = std::atan2(length(cross(w_i, w_m)), dot(w_i, w_m));
+      if (d < best) {
+        best = d;
+        best_cell = static_cast<int>(i * kStandardBetaCount + j);
+      }
+    }
+  if (cell) *cell = best_cell;
+  return rad_to_deg(best);
+}
+
+double estimate_second_order_size(const Scene& scene, const RhoSurfTable& rho_surf,
+                                  const std::vector<double>& observation_angles_deg, long paths_per_cell,
+                                  int threads, double se_margin) {
+  const auto model = make_model(scene);
+  if (!has_walk(*model)) return kNaN;
+  const double amplitude = model->rough_amplitude();
+  if (amplitude == 0.0) return 0.0;
+  const WalkSurface surface = walk_surface_of(*model);
+  const int nthreads = threads > 0 ? threads : omp_get_max_threads();
+  const std::uint64_t seed = scene.seed ^ kPilotSeedSalt;
+  const bool volume = scene.surface.alpha_v > 0.0;
+  // The rho_surf correction, coarse: 7 nodes (15 deg apart) of 4096 paths, plus the margin on its error.
+  SecondOrderAlbedoCurve curve;
+  double curve_margin = 0.0;
+  if (volume) {
+    curve = SecondOrderAlbedoCurve(*model, seed, 7, 4096, nthreads);
+    curve_margin = se_margin * curve.max_std_error();
+  }
+  const int n = static_cast<int>(kStandardTanCount * kStandardBetaCount);
+  double worst = 0.0;
+  for (double alpha_deg : observation_angles_deg) {
+    const double alpha = deg_to_rad(alpha_deg);
+    const Vec3 w_o = road_observer_direction(alpha);
+    const double theta_o = 0.5 * kPi - alpha;
+    const double rho_o = volume ? rho_surf(theta_o) : 0.0;
+    const double c_o = volume ? curve(theta_o) + curve_margin : 0.0;
+    std::vector<double> size(n, 0.0);
+#pragma omp parallel for schedule(dynamic, 4) num_threads(nthreads)
+    for (int c = 0; c < n; ++c) {
+      const size_t i = static_cast<size_t>(c) / kStandardBetaCount, j = static_cast<size_t>(c) % kStandardBetaCount;
+      const double t = kStandardTanGamma[i], beta = deg_to_rad(kStandardBetaDeg[j]);
+      const RCell first = rtable_cell(*model, rho_surf, alpha, t, beta);
+      const Vec3 w_i = road_light_direction_tan(t, beta);
+      const double cos3 = w_i.z * w_i.z * w_i.z;
+      const CounterRng stream(seed, kPilotStreamBase + second_order_stream(alpha_deg, c));
+      const OrderEstimate e = estimate_orders(surface, w_i, w_o, 2, stream, paths_per_cell, WalkOptions{false});
+      const double r2 = amplitude * e.mean[1] * cos3, se = amplitude * e.std_error[1] * cos3;
+      double dv = 0.0;
+      if (volume) {
+        // Volume term with rho + A a_2 at both directions instead of rho (grids/second_order.h).
+        const double gamma = std::atan(t);
+        const double rho_i = rho_surf(gamma), c_i = curve(gamma) + curve_margin;
+        const double ratio = std::max(0.0, 1.0 - rho_i - c_i) * std::max(0.0, 1.0 - rho_o - c_o) /
+                             ((1.0 - rho_i) * (1.0 - rho_o));
+        dv = first.volume * std::abs(1.0 - ratio);
+      }
+      const double change = std::abs(r2) + se_margin * se + dv;
+      const double r1 = first.total();
+      size[c] = r1 > 0.0 ? change / r1 : (change > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
+    }
+    for (double v : size) worst = std::max(worst, v);
+  }
+  return worst;
+}
+
+std::string symmetry_description(const Scene& scene, bool grid_4d) {
+  const bool iso = !scene.slopes || scene.slopes->is_isotropic();
+  std::string s =
+      "r-table: each of the 580 cells once; beta in [0, 180] only (the CIE table's mirror symmetry about the plane "
+      "of observation, exact for isotropic slopes); rho_surf once per tan(gamma) row and once at the observer. ";
+  s += iso ? "rho_surf: slope azimuth over [0, pi] doubled (symmetry about the plane of incidence). "
+           : "rho_surf: a 2D table over the incidence azimuth in [0, pi) (period pi: central symmetry of the slopes). ";
+  if (scene.brdf && !grid_4d)
+    s += "3D grid: isotropy (q depends on phi_o - phi_i only: 3 angles, not 4); phi in [0, 180] (mirror symmetry "
+         "about the plane of incidence); the volume term stored as two 1D factors (separable); masking once per "
+         "(theta_i, theta_o) row; reciprocity not used (every row is computed).";
+  if (scene.brdf && grid_4d)
+    s += "4D grid: central symmetry of the slopes (the lobe of phi_i + 180 is the lobe of phi_i turned by 180 deg, "
+         "when the phi axis is half-turn symmetric); rho_surf on the axes reduced by the half turn and, for the "
+         "anisotropic Gaussian, by its mirror planes; not used: reciprocity, mirror planes for the lobes.";
+  return s;
+}
+
+EffectPlan plan_effects(const Scene& scene, const PlanOptions& options, const RhoSurfTable* rho_surf) {
+  EffectPlan plan;
+  plan.policy = scene.auto_effects ? "auto" : "requested";
+  const auto model = make_model(scene);
+  const SurfaceParams& p = scene.surface;
+  const std::vector<double> angles = planned_observation_angles(scene);
+  const bool grid = scene.brdf.has_value();
+  const bool four_d = grid && (options.force_4d || needs_4d_grid(scene));
+  const int threads = options.threads > 0 ? options.threads : (scene.threads > 0 ? scene.threads : 0);
+
+  // rough, volume: amplitudes.
+  const double amplitude = model->rough_amplitude();
+  plan.effects.push_back(
+      amplitude > 0.0
+          ? decision("rough", true, fmt::format("rough amplitude alpha_sc/alpha_sc_ref = {:.4g} > 0", amplitude))
+          : decision("rough", false, "alpha_sc = 0: the rough term is exactly zero", 0.0,
+                     "amplitude alpha_sc/alpha_sc_ref"));
+  plan.effects.push_back(p.alpha_v > 0.0
+                             ? decision("volume", true, fmt::format("alpha_v = {:.4g} > 0", p.alpha_v))
+                             : decision("volume", false, "alpha_v = 0: the volume term is exactly zero", 0.0,
+                                        "amplitude alpha_v"));
+
+  // specular: does any output cell see the mirror direction?
+  {
+    const char* kind = "angular distance (deg) from the nearest r-table cell to the mirror direction";
+    if (!(p.alpha_s > 0.0)) {
+      plan.effects.push_back(decision("specular", false, "alpha_s = 0: no coherent lobe", 0.0, "amplitude alpha_s"));
+    } else if (grid) {
+      plan.effects.push_back(decision(
+          "specular", true,
+          fmt::format("the {} grid contains theta_o = theta_i, phi = 0 for every theta_i: the lobe is stored as its "
+                      "albedo alpha_s rho_s(theta_i)",
+                      four_d ? "4D" : "3D"),
+          0.0, kind));
+    } else {
+      double nearest = 1e300;
+      int cell = -1;
+      double nearest_alpha = 0.0;
+      for (double a : angles) {
+        int c = -1;
+        const double d = rtable_mirror_distance_deg(a, &c);
+        if (d < nearest) {
+          nearest = d, cell = c, nearest_alpha = a;
+        }
+      }
+      if (nearest < 1e-9) {
+        const size_t i = static_cast<size_t>(cell) / kStandardBetaCount;
+        plan.effects.push_back(decision(
+            "specular", true,
+            fmt::format("the cell tan(gamma) = {}, beta = 0 at alpha = {} deg is the mirror direction: it holds the "
+                        "Dirac lobe of albedo alpha_s rho_s = {:.4g}, which no finite r can represent; r there keeps "
+                        "the finite terms and the lobe is this record",
+                        kStandardTanGamma[i], nearest_alpha,
+                        model->specular_albedo(std::sin(deg_to_rad(nearest_alpha)))),
+            nearest, kind));
+      } else {
+        plan.effects.push_back(decision(
+            "specular", false,
+            fmt::format("the lobe is a Dirac at beta = 0, tan(gamma) = cot(alpha); no r-table cell is that direction "
+                        "(tan(gamma) <= 12, i.e. gamma <= 85.24 deg); nearest cell {:.3g} deg away (alpha = {} deg); "
+                        "its albedo still enters rho_surf",
+                        nearest, nearest_alpha),
+            nearest, kind));
+      }
+    }
+  }
+
+  // second order.
+  {
+    const SecondOrderSettings& so = scene.second_order;
+    plan.second_order_tolerance = so.relative;
+    const double tau = so.relative;
+    const char* kind = "estimated max over r-table cells of |r_2 + change of volume term| / r_1 (pilot, +2 se)";
+    EffectDecision d = decision("second_order", false, "", kNaN, kind);
+    if (!has_walk(*model)) {
+      d.enabled = so.enabled;  // the job then fails with the walk's message, as before the planner
+      d.user_choice = so.enabled;
+      d.reason = "the random walk knows isotropic Gaussian slopes only, not '" + model->slopes().name() +
+                 "': no second order" + std::string(so.enabled ? " (requested: the job will refuse it)" : "");
+    } else if (amplitude == 0.0) {
+      d.reason = "no rough facets (alpha_sc = 0): no inter-facet paths";
+      d.bound = 0.0;
+      d.user_choice = so.enabled && scene.second_order_explicit;
+      d.enabled = d.user_choice;
+    } else {
+      const bool planner_decides = !scene.second_order_explicit && (so.enabled || scene.auto_effects);
+      if (planner_decides || options.pilot_always || so.enabled) {
+        const auto t0 = std::chrono::steady_clock::now();
+        RhoSurfTable own;
+        const RhoSurfTable* rho = rho_surf;
+        if (!rho) {
+          own = RhoSurfTable(*model, std::max(scene.tolerance, 1e-4));
+          rho = &own;
+        }
+        d.bound = estimate_second_order_size(scene, *rho, angles, options.pilot_paths, threads);
+        plan.second_order_piloted = true;
+        plan.pilot_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      }
+      const bool large = d.bound > tau;  // false for NaN
+      if (scene.second_order_explicit) {
+        d.enabled = so.enabled;
+        d.user_choice = true;
+        d.reason = fmt::format("{} explicitly (accuracy.second_order.enabled or --second-order); estimated size {:.3g} "
+                               "{} tau_2 = {:.3g}",
+                               so.enabled ? "requested" : "switched off", d.bound, large ? ">" : "<=", tau);
+      } else if (planner_decides) {
+        d.enabled = large;
+        d.reason = large ? fmt::format("estimated size {:.3g} exceeds tau_2 = accuracy.second_order.relative = {:.3g}",
+                                       d.bound, tau)
+                         : fmt::format("estimated size {:.3g} is below tau_2 = accuracy.second_order.relative = {:.3g}: "
+                                       "skipped",
+                                       d.bound, tau);
+      } else {
+        d.enabled = false;
+        d.reason = "not requested (no accuracy.second_order; accuracy.effects = requested): the paper's first-order "
+                   "model";
+        if (large)
+          d.reason += fmt::format("; its estimated size {:.3g} exceeds {:.3g}: set accuracy.effects = \"auto\" or "
+                                  "accuracy.second_order to include it",
+                                  d.bound, tau);
+        else if (std::isnan(d.bound))
+          d.bound_kind += " (not estimated: the pilot runs only when second order is requested)";
+      }
+      if (d.enabled && so.brdf && grid) d.reason += "; also added to the grid (accuracy.second_order.brdf)";
+    }
+    plan.effects.push_back(d);
+  }
+
+  // spectral.
+  {
+    const bool alpha_v_spectrum = source_is_object(scene.source, "surface", "alpha_v");
+    const bool n_spectrum = source_is_object(scene.source, "surface", "n");
+    if (!alpha_v_spectrum && !n_spectrum) {
+      plan.effects.push_back(decision("spectral", false, "alpha_v and n are numbers: nothing depends on wavelength", 0.0,
+                                      "exact (no spectral input)"));
+    } else if (wants_spectral_rtable(scene)) {
+      plan.effects.push_back(decision("spectral", true, "outputs.rtable.spectral with a spectral alpha_v: one table "
+                                                        "per wavelength of the spectrum"));
+    } else {
+      plan.effects.push_back(decision(
+          "spectral", false,
+          fmt::format("the alpha_v spectrum is reduced to its photometric average alpha_v,eff = {:.4g} for the scene's "
+                      "light source; exact for photometric results (the volume term is linear in alpha_v); no "
+                      "spectral output requested",
+                      p.alpha_v),
+          0.0, "exact reduction (error 0)"));
+    }
+  }
+
+  // grid_4d.
+  if (!grid) {
+    plan.effects.push_back(decision("grid_4d", false, "no BRDF grid requested (outputs.brdf)", kNaN, "not applicable"));
+  } else if (four_d) {
+    plan.effects.push_back(decision("grid_4d", true,
+                                    needs_4d_grid(scene) ? "anisotropic slopes: q depends on both azimuths"
+                                                         : "forced (--4d) although the slopes are isotropic"));
+  } else {
+    plan.effects.push_back(decision("grid_4d", false,
+                                    "isotropic slopes: q depends on phi_o - phi_i only, the 3D grid is exact", 0.0,
+                                    "exact (isotropy)"));
+  }
+
+  // symmetry: a record of what the computation exploits.
+  {
+    const bool iso = !scene.slopes || scene.slopes->is_isotropic();
+    EffectDecision d = decision("symmetry", true, symmetry_description(scene, four_d), 0.0,
+                                "exact symmetries (error 0)");
+    if (!iso) {
+      d.bound = rtable_mirror_asymmetry(*model, angles);
+      d.bound_kind = "max over cells |r(beta) - r(-beta)| / max r of the rough term: what the r-table's beta >= 0 "
+                     "half leaves out for these anisotropic slopes";
+    }
+    plan.effects.push_back(d);
+  }
+  return plan;
+}
+
+nlohmann::json plan_to_json(const EffectPlan& plan) {
+  nlohmann::json effects = nlohmann::json::array();
+  for (const EffectDecision& d : plan.effects) {
+    nlohmann::json e = {{"name", d.name},
+                        {"enabled", d.enabled},
+                        {"reason", d.reason},
+                        {"bound_kind", d.bound_kind},
+                        {"user_choice", d.user_choice}};
+    if (std::isfinite(d.bound))
+      e["bound"] = d.bound;
+    else
+      e["bound"] = nullptr;
+    effects.push_back(e);
+  }
+  return {{"policy", plan.policy},
+          {"second_order_tolerance", plan.second_order_tolerance},
+          {"second_order_piloted", plan.second_order_piloted},
+          {"pilot_seconds", plan.pilot_seconds},
+          {"effects", effects}};
+}
+
+void record_plan(const EffectPlan& plan, Provenance& provenance) {
+  provenance.plan_json = plan_to_json(plan).dump();
+  provenance.skipped.clear();
+  for (const EffectDecision& d : plan.effects)
+    if (!d.enabled) provenance.skipped.push_back({d.name, d.bound, d.bound_kind});
+}
+
+}  // namespace rb
