@@ -20,7 +20,7 @@ struct PlanCliOptions {
   std::string scene_path;
   std::vector<double> alphas;
   bool json = false, force_4d = false, auto_effects = false;
-  long pilot_paths = 256;
+  long pilot_paths = 1024;
   int threads = -1;
 };
 
@@ -68,7 +68,7 @@ Action add_plan_command(CLI::App& app) {
   app.add_option("--alpha", opt->alphas, "observation angle(s) in degrees (overrides the scene)");
   app.add_flag("--4d", opt->force_4d, "plan the 4D grid even for isotropic slopes (as `grid --4d`)");
   app.add_flag("--auto", opt->auto_effects, "accuracy.effects = auto: let the planner switch second order on");
-  app.add_option("--pilot-paths", opt->pilot_paths, "paths per cell of the second-order pilot (default 256)")
+  app.add_option("--pilot-paths", opt->pilot_paths, "paths per cell of the second-order pilot (default 1024)")
       ->check(CLI::Range(16L, 1L << 20));
   app.add_option("--threads", opt->threads, "threads (0 = all cores)")->check(CLI::Range(0, 1024));
   return [opt]() {

@@ -249,7 +249,7 @@ EffectPlan plan_effects(const Scene& scene, const PlanOptions& options, const Rh
     const SecondOrderSettings& so = scene.second_order;
     plan.second_order_tolerance = so.relative;
     const double tau = so.relative;
-    const char* kind = "estimated max over r-table cells of |r_2 + change of volume term| / r_1 (pilot, +2 se)";
+    const char* kind = "estimated max over r-table cells of (|r_2| + se + |change of volume term|) / r_1 (pilot walk)";
     EffectDecision d = decision("second_order", false, "", kNaN, kind);
     if (!has_walk(*model)) {
       d.enabled = so.enabled;  // the job then fails with the walk's message, as before the planner
@@ -271,7 +271,7 @@ EffectPlan plan_effects(const Scene& scene, const PlanOptions& options, const Rh
           own = RhoSurfTable(*model, std::max(scene.tolerance, 1e-4));
           rho = &own;
         }
-        d.bound = estimate_second_order_size(scene, *rho, angles, options.pilot_paths, threads);
+        d.bound = estimate_second_order_size(scene, *rho, angles, options.pilot_paths, threads, options.pilot_se_margin);
         plan.second_order_piloted = true;
         plan.pilot_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }

@@ -42,12 +42,13 @@
 //
 // The second-order pilot estimate. For every r-table cell c (all observation angles), with `pilot_paths` paths of
 // the walk on a stream of its own (2^60 + ..., independent of the streams of the real estimate):
-//     size_c = (|r_2,c| + 2 se_c + |dV_c|) / r1_c,
+//     size_c = (|r_2,c| + m se_c + |dV_c|) / r1_c,   m = pilot_se_margin (1),
 // r_2 the cell's order-2 value, se its standard error, r1 the first-order r (rough + volume), dV the change of
 // the volume term when rho_surf is corrected by the order-2 albedo A a_2 (a curve of 7 nodes, 4096 paths each,
-// plus twice its standard error). The estimate is max_c size_c (the 2 se margin makes it an approximate upper
-// bound; it is an estimate, not a proof: on smooth surfaces order 2 is carried by rare paths, see
-// scatter/random_walk.h). A few tens of ms at the default 256 paths.
+// plus m times its standard error). The estimate is max_c size_c. It is an estimate, not a proof: the margin and
+// the maximum over 580 noisy cells make it lean high (the planner then computes a term it could have skipped,
+// the safe side), but a cell whose order 2 is carried by rare paths (smooth surfaces, see scatter/random_walk.h)
+// can be underestimated. About 0.1-0.2 s of CPU at the default 1024 paths per cell.
 //
 // Pure: no I/O. Deterministic (seeded by the scene's seed).
 #include <cmath>
@@ -93,7 +94,8 @@ struct PlanOptions {
   // turns this off when second order is neither requested nor decided by the planner, so that a first-order
   // r-table does not pay for the pilot; `roadbrdf plan` leaves it on.
   bool pilot_always = true;
-  long pilot_paths = 256;  // per cell
+  long pilot_paths = 1024;       // per cell (the cost is mostly per cell: ~0.1 ms each, then 5e6 paths/s per core)
+  double pilot_se_margin = 1.0;  // standard errors added to each cell's estimate
   bool force_4d = false;   // the grid command's --4d
   int threads = 0;         // <= 0: the scene's threads, else OpenMP's default
 };
@@ -106,7 +108,7 @@ EffectPlan plan_effects(const Scene& scene, const PlanOptions& options = {}, con
 // the given observation angles; NaN if the slopes have no walk. se_margin multiplies the standard errors.
 double estimate_second_order_size(const Scene& scene, const RhoSurfTable& rho_surf,
                                   const std::vector<double>& observation_angles_deg, long paths_per_cell,
-                                  int threads, double se_margin = 2.0);
+                                  int threads, double se_margin = 1.0);
 
 // The smallest angular distance (deg) between the mirror direction of the observer at elevation alpha_deg and
 // the light directions of the 580 standard r-table cells (0 if a cell is exactly the mirror direction); the

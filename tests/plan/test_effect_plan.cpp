@@ -131,19 +131,38 @@ TEST_CASE("planned = everything-on within tolerance: very rough surface s = 0.5,
   CHECK(check_within(planned, all, 0.0) == 0.0);
 }
 
-TEST_CASE("planned = everything-on within tolerance: smooth surface, second order skipped by its bound") {
-  // s = 12: facets tilt by ~3 deg, a second reflection needs two steep facets; its size is far below 3 %.
-  Scene scene = parse_scene(
-      R"({"surface": {"n": 1.5, "s": 12, "alpha_v": 0.2}, "accuracy": {"second_order": {"relative": 0.03}}})", "t");
-  configure_fast_second_order(scene, 0.03);
+TEST_CASE("planned = everything-on within tolerance: low-gloss smooth surface, second order skipped by its bound") {
+  // s = 3 (facets tilt by ~13 deg) and only 5 % of the surface rough (alpha_sc = 0.05 s^2/4) over a strong volume
+  // term: order 2 stays around 1 % of r (measured with 10^5 paths per cell: max 1.4 %), below tau_2 = 5 %.
+  Scene scene = parse_scene(R"({"surface": {"n": 1.5, "s": 3, "alpha_sc": 0.1125, "alpha_v": 0.5},
+                                "accuracy": {"second_order": {"relative": 0.05}}})",
+                            "t");
+  configure_fast_second_order(scene, 0.05);
   const JobResult planned = run_job(scene);
   const EffectDecision& so = planned.plan.at("second_order");
   CHECK_FALSE(so.enabled);
-  CHECK(so.bound < 0.03);
+  CHECK(so.bound < 0.05);
   CHECK(planned.rtables[0].second_order.empty());
-  const JobResult all = run_job(everything_on(scene));
-  const double worst = check_within(planned, all, 0.03);
-  MESSAGE("smooth: planned bound " << so.bound << ", measured max |r_all - r_plan| / r1 = " << worst);
+  Scene all_scene = everything_on(scene);
+  all_scene.second_order.relative = 0.01;  // a sharper everything-on result to compare with
+  all_scene.second_order.max_paths = 1 << 18;
+  const JobResult all = run_job(all_scene);
+  const double worst = check_within(planned, all, 0.05);
+  MESSAGE("low gloss: planned bound " << so.bound << ", measured max |r_all - r_plan| / r1 = " << worst);
+  CHECK(worst <= so.bound + 0.01);  // the pilot's estimate is not below what second order actually adds
+}
+
+TEST_CASE("a smooth surface at grazing observation keeps second order: forward grazing paths") {
+  // s = 12 seen at 1 deg: order 2 reaches several per cent of r in grazing forward cells (measured 6.7 % at
+  // tan gamma = 3.5, beta = 0), so the plan must not skip it at tau_2 = 3 %.
+  Scene scene = parse_scene(
+      R"({"surface": {"n": 1.5, "s": 12, "alpha_v": 0.2}, "accuracy": {"second_order": {"relative": 0.03}}})", "t");
+  configure_fast_second_order(scene, 0.03);
+  PlanOptions po;
+  po.threads = 1;
+  const EffectPlan plan = plan_effects(scene, po);
+  CHECK(plan.enabled("second_order"));
+  CHECK(plan.at("second_order").bound > 0.03);
 }
 
 TEST_CASE("planned = everything-on: observation angle 10 deg with a coherent lobe; explicit off is kept") {
@@ -154,9 +173,14 @@ TEST_CASE("planned = everything-on: observation angle 10 deg with a coherent lob
   configure_fast_second_order(scene, 0.03);
   const JobResult planned = run_job(scene);
   const EffectDecision& spec = planned.plan.at("specular");
+  // run_job does not pilot a term the user switched off; `roadbrdf plan` (pilot_always) records its estimate.
+  CHECK(std::isnan(planned.plan.at("second_order").bound));
+  PlanOptions po;
+  po.threads = 1;
+  const EffectPlan full = plan_effects(scene, po);
   CHECK_FALSE(spec.enabled);
   CHECK(spec.bound == doctest::Approx(80.0 - std::atan(5.5) / kDeg).epsilon(1e-9));
-  const EffectDecision& so = planned.plan.at("second_order");
+  const EffectDecision& so = full.at("second_order");
   CHECK_FALSE(so.enabled);
   CHECK(so.user_choice);         // explicit: kept
   CHECK(std::isfinite(so.bound));  // but estimated and recorded
