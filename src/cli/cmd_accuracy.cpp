@@ -64,7 +64,7 @@ Action add_accuracy_command(CLI::App& app) {
       ->check(CLI::Range(1e-4, 1.0));
   app.add_option("--second-order-reference", opt->so_reference, "target of the second-order reference (0.001)")
       ->check(CLI::Range(1e-4, 0.1));
-  app.add_option("--min-paths", opt->min_paths, "paths per cell before the first error check in the ladder (256)")
+  app.add_option("--min-paths", opt->min_paths, "paths per cell before the first error check in the ladder (default: the scene's, 4096)")
       ->check(CLI::Range(16L, 1L << 30));
   app.add_option("--grid-steps", opt->grid_steps, "3D grid steps in degrees (default 2 1 0.5)")->check(CLI::Range(0.1, 45.0));
   app.add_flag("--no-second-order", opt->no_second_order, "skip the second-order ladder");

@@ -32,10 +32,22 @@ double max_relative_difference(const std::vector<double>& a, const std::vector<d
   }
   return worst;
 }
+double rms_relative_difference(const std::vector<double>& a, const std::vector<double>& ref) {
+  double sum = 0.0;
+  size_t n = 0;
+  for (size_t k = 0; k < a.size(); ++k)
+    if (ref[k] != 0.0) {
+      const double d = (a[k] - ref[k]) / ref[k];
+      sum += d * d;
+      ++n;
+    }
+  return n ? std::sqrt(sum / n) : 0.0;
+}
 double relative_difference(double a, double ref) { return ref != 0.0 ? std::abs(a - ref) / std::abs(ref) : std::abs(a); }
 
 void set_errors(AccuracyRow& row, const RTable& t, const RTable& ref) {
   row.max_rel_error_r = max_relative_difference(t.r, ref.r);
+  row.rms_rel_error_r = rms_relative_difference(t.r, ref.r);
   row.rel_error_Q0 = relative_difference(t.integrals.Q0, ref.integrals.Q0);
   row.rel_error_Q0_exact = relative_difference(t.exact.Q0, ref.exact.Q0);
 }
@@ -101,15 +113,16 @@ std::vector<AccuracyRow> run_accuracy_study(const Scene& scene, const AccuracyLa
   if (walk && (!ladder.second_order.empty() || ladder.order)) {
     SecondOrderSettings so_ref = base;
     so_ref.relative = ladder.so_reference_relative;
-    so_ref.min_paths = std::max(ladder.so_min_paths, base.min_paths);
-    so_ref.rho_paths = base.rho_paths * 16;
+    const long min_paths = ladder.so_min_paths > 0 ? ladder.so_min_paths : base.min_paths;
+    so_ref.min_paths = std::max(min_paths, base.min_paths);
+    so_ref.rho_paths = base.rho_paths * 4;
     so_ref.seed = scene.seed + 1000003;  // independent of the rungs' paths
     const SecondOrderRun reference = run_second_order(*model, rho_ref, alpha, so_ref, threads);
     if (progress) progress(fmt::format("second-order reference at {:g}: {:.2f} s", so_ref.relative, reference.seconds));
     for (double rel : ladder.second_order) {
       SecondOrderSettings so = base;
       so.relative = rel;
-      so.min_paths = ladder.so_min_paths;
+      so.min_paths = min_paths;
       const SecondOrderRun run = run_second_order(*model, rho_scene, alpha, so, threads);
       AccuracyRow row;
       row.study = "second_order";
@@ -180,10 +193,12 @@ std::vector<AccuracyRow> run_accuracy_study(const Scene& scene, const AccuracyLa
 
 std::string accuracy_csv(const std::vector<AccuracyRow>& rows) {
   auto num = [](double v) { return v < 0 ? std::string() : fmt::format("{:.6g}", v); };
-  std::string s = "study,parameter,cells,max_rel_error_r,rel_error_Q0,rel_error_Q0_exact,wall_s,runs,reported_stderr,paths\n";
+  std::string s =
+      "study,parameter,cells,max_rel_error_r,rms_rel_error_r,rel_error_Q0,rel_error_Q0_exact,wall_s,runs,"
+      "reported_stderr,paths\n";
   for (const AccuracyRow& r : rows)
-    s += fmt::format("{},{:g},{:.0f},{},{},{},{:.6g},{},{},{}\n", r.study, r.parameter, r.cells, num(r.max_rel_error_r),
-                     num(r.rel_error_Q0), num(r.rel_error_Q0_exact), r.wall_s, r.runs, num(r.reported_stderr),
+    s += fmt::format("{},{:g},{:.0f},{},{},{},{},{:.6g},{},{},{}\n", r.study, r.parameter, r.cells,
+                     num(r.max_rel_error_r), num(r.rms_rel_error_r), num(r.rel_error_Q0), num(r.rel_error_Q0_exact), r.wall_s, r.runs, num(r.reported_stderr),
                      r.paths > 0 ? std::to_string(r.paths) : std::string());
   return s;
 }

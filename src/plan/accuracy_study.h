@@ -8,9 +8,10 @@
 //                 cells of |r - r_ref| / r_ref, and |Q0 - Q0_ref| / Q0_ref (trapezoidal Q0 of the standard
 //                 staircase, as published) and of Q0_exact. Time: median wall time of `repeats` runs.
 //                 Only the volume term depends on this tolerance (through rho_surf).
-//   second_order  the r-table with second order at standard-error target `relative` (min_paths lowered to
-//                 so_min_paths so that the target, not the minimum, decides); reference: relative =
-//                 so_reference_relative with another seed (independent noise) and 16x the rho_surf-correction paths.
+//   second_order  the r-table with second order at standard-error target `relative` (min_paths so_min_paths,
+//                 by default the scene's: the accuracy a user gets; lower it to let the target alone decide, at the
+//                 risk of standard errors that miss rare paths, scatter/random_walk.h); reference: relative =
+//                 so_reference_relative with another seed (independent noise) and 4x the rho_surf-correction paths.
 //                 Error as above (it includes the reference's own noise, about so_reference_relative). Time: wall
 //                 time of one run (rho_surf, its order-2 correction, the cells). reported_stderr: the run's own
 //                 worst standard error / first-order r.
@@ -33,6 +34,7 @@ struct AccuracyRow {
   double parameter = 0;   // tolerance, relative target, order (1 or 2), or grid step (deg)
   double cells = 0;       // cells computed (580 per r-table; grid cells)
   double max_rel_error_r = -1;   // -1 (written empty) where not measured
+  double rms_rel_error_r = -1;   // root mean square over the cells of the relative error (robust to one bad cell)
   double rel_error_Q0 = -1;
   double rel_error_Q0_exact = -1;
   double wall_s = 0;      // median over runs
@@ -46,7 +48,7 @@ struct AccuracyLadder {
   double reference_tolerance = 1e-10;
   std::vector<double> second_order{0.1, 0.03, 0.01, 0.003};
   double so_reference_relative = 0.001;
-  long so_min_paths = 256;
+  long so_min_paths = 0;  // 0: the scene's accuracy.second_order.min_paths (4096 by default)
   bool order = true;
   std::vector<double> grid_steps{2.0, 1.0, 0.5};
   int repeats = 5;       // runs per cheap rung (quadrature, order 1, grid); second-order rungs run once
@@ -58,8 +60,8 @@ struct AccuracyLadder {
 std::vector<AccuracyRow> run_accuracy_study(const Scene& scene, const AccuracyLadder& ladder,
                                             const std::function<void(const std::string&)>& progress = {});
 
-// The rows as CSV with a header line: study,parameter,cells,max_rel_error_r,rel_error_Q0,rel_error_Q0_exact,
-// wall_s,runs,reported_stderr,paths (unmeasured values empty).
+// The rows as CSV with a header line: study,parameter,cells,max_rel_error_r,rms_rel_error_r,rel_error_Q0,
+// rel_error_Q0_exact,wall_s,runs,reported_stderr,paths (unmeasured values empty).
 std::string accuracy_csv(const std::vector<AccuracyRow>& rows);
 
 }  // namespace rb

@@ -106,7 +106,8 @@ double rtable_mirror_distance_deg(double alpha_deg, int* cell) {
 
 double estimate_second_order_size(const Scene& scene, const RhoSurfTable& rho_surf,
                                   const std::vector<double>& observation_angles_deg, long paths_per_cell,
-                                  int threads, double se_margin) {
+                                  int threads, double se_margin, double* resolution) {
+  if (resolution) *resolution = 0.0;
   const auto model = make_model(scene);
   if (!has_walk(*model)) return kNaN;
   const double amplitude = model->rough_amplitude();
@@ -130,7 +131,7 @@ double estimate_second_order_size(const Scene& scene, const RhoSurfTable& rho_su
     const double theta_o = 0.5 * kPi - alpha;
     const double rho_o = volume ? rho_surf(theta_o) : 0.0;
     const double c_o = volume ? curve(theta_o) + curve_margin : 0.0;
-    std::vector<double> size(n, 0.0);
+    std::vector<double> size(n, 0.0), resolved(n, 0.0);
 #pragma omp parallel for schedule(dynamic, 4) num_threads(nthreads)
     for (int c = 0; c < n; ++c) {
       const size_t i = static_cast<size_t>(c) / kStandardBetaCount, j = static_cast<size_t>(c) % kStandardBetaCount;
@@ -153,8 +154,11 @@ double estimate_second_order_size(const Scene& scene, const RhoSurfTable& rho_su
       const double change = std::abs(r2) + se_margin * se + dv;
       const double r1 = first.total();
       size[c] = r1 > 0.0 ? change / r1 : (change > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
+      resolved[c] = r1 > 0.0 ? se / r1 : 0.0;
     }
     for (double v : size) worst = std::max(worst, v);
+    if (resolution)
+      for (double v : resolved) *resolution = std::max(*resolution, v);
   }
   return worst;
 }
@@ -271,7 +275,8 @@ EffectPlan plan_effects(const Scene& scene, const PlanOptions& options, const Rh
           own = RhoSurfTable(*model, std::max(scene.tolerance, 1e-4));
           rho = &own;
         }
-        d.bound = estimate_second_order_size(scene, *rho, angles, options.pilot_paths, threads, options.pilot_se_margin);
+        d.bound = estimate_second_order_size(scene, *rho, angles, options.pilot_paths, threads, options.pilot_se_margin,
+                                             &plan.second_order_pilot_resolution);
         plan.second_order_piloted = true;
         plan.pilot_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }
@@ -284,8 +289,12 @@ EffectPlan plan_effects(const Scene& scene, const PlanOptions& options, const Rh
                                so.enabled ? "requested" : "switched off", d.bound, large ? ">" : "<=", tau);
       } else if (planner_decides) {
         d.enabled = large;
-        d.reason = large ? fmt::format("estimated size {:.3g} exceeds tau_2 = accuracy.second_order.relative = {:.3g}",
-                                       d.bound, tau)
+        d.reason = large ? fmt::format("estimated size {:.3g} exceeds tau_2 = accuracy.second_order.relative = {:.3g}{}",
+                                       d.bound, tau,
+                                       plan.second_order_pilot_resolution > tau
+                                           ? fmt::format(" (the pilot resolves only {:.3g}: kept on the safe side)",
+                                                         plan.second_order_pilot_resolution)
+                                           : std::string())
                          : fmt::format("estimated size {:.3g} is below tau_2 = accuracy.second_order.relative = {:.3g}: "
                                        "skipped",
                                        d.bound, tau);
@@ -372,6 +381,7 @@ nlohmann::json plan_to_json(const EffectPlan& plan) {
           {"second_order_tolerance", plan.second_order_tolerance},
           {"second_order_piloted", plan.second_order_piloted},
           {"pilot_seconds", plan.pilot_seconds},
+          {"second_order_pilot_resolution", plan.second_order_pilot_resolution},
           {"effects", effects}};
 }
 

@@ -80,6 +80,7 @@ struct EffectPlan {
   double second_order_tolerance = 0.01;  // tau_2 (see the file comment)
   bool second_order_piloted = false;     // the pilot estimate ran
   double pilot_seconds = 0;              // its wall time
+  double second_order_pilot_resolution = 0;  // max over cells of the pilot's se / r1 (estimate_second_order_size)
   std::string policy = "requested";      // accuracy.effects: "requested" or "auto"
 
   // The decision of an effect; throws std::out_of_range for an unknown name.
@@ -108,7 +109,10 @@ EffectPlan plan_effects(const Scene& scene, const PlanOptions& options = {}, con
 // the given observation angles; NaN if the slopes have no walk. se_margin multiplies the standard errors.
 double estimate_second_order_size(const Scene& scene, const RhoSurfTable& rho_surf,
                                   const std::vector<double>& observation_angles_deg, long paths_per_cell,
-                                  int threads, double se_margin = 1.0);
+                                  int threads, double se_margin = 1.0, double* resolution = nullptr);
+// resolution (optional) receives max over cells of se_c / r1_c: what the pilot can resolve. Deciding that a term
+// is below tau_2 needs a resolution below tau_2, i.e. about the paths of the real estimate at target tau_2; when
+// the pilot is coarser the estimate leans high and the planner keeps second order (the safe side).
 
 // The smallest angular distance (deg) between the mirror direction of the observer at elevation alpha_deg and
 // the light directions of the 580 standard r-table cells (0 if a cell is exactly the mirror direction); the
