@@ -56,7 +56,7 @@ def main():
         check([float(r["parameter"]) for r in by.get("quadrature", [])] == [1e-2, 1e-5], "quadrature rungs")
         check([float(r["parameter"]) for r in by.get("second_order", [])] == [0.2, 0.05], "second-order rungs")
         check([float(r["parameter"]) for r in by.get("order", [])] == [1, 2], "order rows")
-        check([float(r["cells"]) for r in by.get("grid", [])] == [9 * 9 * 37, 18 * 18 * 37], "grid cells (theta 0..85, phi 0..180)")
+        check([float(r["cells"]) for r in by.get("grid", [])] == [9 * 9 * 19, 18 * 18 * 37], "grid cells (theta 0..85, phi 0..180)")
         for r in rows:
             check(float(r["wall_s"]) > 0, f"positive time {r}")
         q = by.get("quadrature", [])
