@@ -4,7 +4,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all build deps run test tables bench sanitize clean
+.PHONY: all build deps run test tables bench accuracy sanitize clean
 
 all: build
 
@@ -27,6 +27,11 @@ tables: build
 
 bench: build
 	scripts/bench.sh $(BUILD)
+
+# Accuracy versus time (README): CSV and PNG for the default and the very rough surface in docs/accuracy/.
+accuracy: build
+	$(BUILD)/roadbrdf accuracy --csv docs/accuracy/default.csv --png docs/accuracy/default.png --quiet
+	$(BUILD)/roadbrdf accuracy docs/accuracy/very-rough.json --csv docs/accuracy/very-rough.csv --png docs/accuracy/very-rough.png --quiet
 
 sanitize:
 	$(MAKE) test BUILD=build-sanitize CMAKE_FLAGS="-DROADBRDF_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo"
