@@ -205,7 +205,7 @@ EffectPlan plan_effects(const Scene& scene, const PlanOptions& options, const Rh
 
   // specular: does any output cell see the mirror direction?
   {
-    const char* kind = "angular distance (deg) from the nearest r-table cell to the mirror direction";
+    const char* kind = "angular distance (deg) from the nearest output cell (r-table or grid) to the mirror direction";
     if (!(p.alpha_s > 0.0)) {
       plan.effects.push_back(decision("specular", false, "alpha_s = 0: no coherent lobe", 0.0, "amplitude alpha_s"));
     } else if (grid) {
