@@ -240,8 +240,6 @@ void write_rtable_group(const h5::Group& root, const Scene& scene, const std::ve
 void write_result_groups(const h5::Group& root, const Scene& scene, const EmbrechtsModel& model,
                          const std::vector<RTable>& rtables, const BrdfGrid* brdf, const Provenance& provenance,
                          const std::function<void(const h5::Group& root)>& extra) {
-  {
-    {
     if (!rtables.empty()) write_rtables(root, rtables, scene.second_order);
     if (brdf) write_brdf(root, *brdf);
     if (extra) extra(root);
@@ -269,8 +267,16 @@ void write_result_groups(const h5::Group& root, const Scene& scene, const Embrec
     prov.set_attribute("wall_time_s", provenance.wall_time_s);
     prov.set_attribute("created_utc", utc_timestamp());
     prov.set_attribute("seed", static_cast<std::int64_t>(scene.seed));
+    if (!provenance.plan_json.empty()) {
+      prov.set_attribute("plan", provenance.plan_json);
+      nlohmann::json names = nlohmann::json::array();
+      for (const Provenance::SkippedEffect& e : provenance.skipped) {
+        names.push_back(e.name);
+        prov.set_attribute("skipped_" + e.name + "_bound", e.bound);
+        prov.set_attribute("skipped_" + e.name + "_bound_kind", e.bound_kind);
+      }
+      prov.set_attribute("skipped_effects", names.dump());
     }
-  }
 }
 
 }  // namespace rb

@@ -277,6 +277,9 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
       throw SceneError(origin + ": surface.slopes: anisotropic slopes are not available with a spectral surface.n "
                                 "or surface.k (allowed: isotropic slopes, or scalar n and k)");
   }
+  scene.second_order_explicit = j.contains("accuracy") && j["accuracy"].contains("second_order") &&
+                                j["accuracy"]["second_order"].contains("enabled");
+  scene.auto_effects = j.contains("accuracy") && j["accuracy"].value("effects", std::string("requested")) == "auto";
   return scene;
 }
 

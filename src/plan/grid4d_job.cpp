@@ -11,6 +11,7 @@
 #include "io/result_file.h"
 #include "io/rtable_spectral.h"
 #include "model/geometry.h"
+#include "plan/effect_plan.h"
 
 namespace rb {
 
@@ -159,6 +160,18 @@ Grid4DJobReport run_grid4d_job(const Scene& scene_in, const std::string& path, i
   std::vector<std::string> effects = job.effects;
   effects.push_back("brdf4d");
   Provenance prov{effects, scene.tolerance, job.threads, 0.0};
+  {
+    // The plan of the scene as run here (run_job planned it without its grid): the 4D grid is this job's. A
+    // resumed run kept its r-tables but not the rho_surf table behind them: the planner then goes without it.
+    PlanOptions plan_options;
+    plan_options.pilot_always = false;
+    plan_options.force_4d = true;
+    plan_options.threads = job.threads;
+    const bool have_rho = !rtables_kept && (job.model->slopes().is_isotropic() || scene.surface.alpha_v > 0);
+    Scene planned = scene_in;
+    planned.brdf = request;
+    record_plan(plan_effects(planned, plan_options, have_rho ? &job.rho_surf : nullptr), prov);
+  }
   if (cp) {
     stream_grid(*writer, rec, job, scene, axes, progress, &*cp, checkpoint.stop, rep);
     writer.reset();

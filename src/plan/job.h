@@ -15,6 +15,7 @@
 #include "io/rtable_spectral.h"
 #include "io/scene.h"
 #include "model/embrechts.h"
+#include "plan/effect_plan.h"
 
 namespace rb {
 
@@ -33,6 +34,7 @@ struct JobResult {
   SecondOrderAlbedoCurve rho_surf_second_order;  // A a_2(theta) added to rho_surf (zero when second order is off)
   double rho_surf_second_order_seconds = 0;
   int threads = 1;
+  EffectPlan plan;  // what the job simulated and why (plan/effect_plan.h); run_job follows it
 };
 
 // Checkpoint hooks of a job (docs/checkpoints.md): the store of the second-order estimates (table a = the a-th
@@ -44,6 +46,9 @@ struct JobCheckpoint {
   const std::atomic<bool>* stop = nullptr;
 };
 
+// Follows the effect plan of the scene (plan_effects, computed here with the job's rho_surf table): second order
+// runs when the plan enables it (which is scene.second_order.enabled unless the planner decides, see
+// plan/effect_plan.h).
 JobResult run_job(const Scene& scene, const ProgressFn& progress = {}, const JobCheckpoint& checkpoint = {});
 
 // The observation angles of the job's r-tables, in the order of JobResult::rtables: the scene's, sorted and
