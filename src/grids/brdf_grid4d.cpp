@@ -169,6 +169,15 @@ RhoSurfOnAxes rho_surf_on_axes(const EmbrechtsModel& model, const Axes4D& axes, 
   return out;
 }
 
+RhoSurfOnAxes rho_surf_on_axes(const RhoSurfTable& table, const Axes4D& axes) {
+  const size_t nt = axes.theta_deg.size(), np = axes.phi_deg.size();
+  RhoSurfOnAxes out;
+  out.rho.resize(nt * np);
+  for (size_t t = 0; t < nt; ++t)
+    for (size_t p = 0; p < np; ++p) out.rho[t * np + p] = table.at(direction(axes.theta_deg[t], axes.phi_deg[p]));
+  return out;
+}
+
 Grid4DStats compute_brdf_grid4d(const EmbrechtsModel& model, const Axes4D& axes, double tolerance, int threads,
                                 const std::function<void(const Plane4D&)>& sink,
                                 const std::function<void(double)>& progress, bool force_general,

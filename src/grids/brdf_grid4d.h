@@ -54,6 +54,9 @@ struct RhoSurfOnAxes {
   double at(std::size_t t, std::size_t p, std::size_t n_phi) const { return rho[t * n_phi + p]; }
 };
 RhoSurfOnAxes rho_surf_on_axes(const EmbrechtsModel& model, const Axes4D& axes, double tolerance, int threads);
+// The same from a RhoSurfTable (interpolated, error within the table's tolerance; no integral computed): what
+// the 4D job uses when the r-tables have already built the table (volume term present).
+RhoSurfOnAxes rho_surf_on_axes(const RhoSurfTable& table, const Axes4D& axes);
 
 // One theta_i plane of the grid, [(j * n_theta + o) * n_phi + p] for (phi_i[j], theta_o[o], phi_o[p]), sr^-1.
 struct Plane4D {

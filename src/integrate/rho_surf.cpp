@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "integrate/quadrature.h"
+#include "model/anisotropic_gaussian_slopes.h"
 #include "model/polynomial_rules.h"
 #include "model/geometry.h"
 
@@ -37,7 +38,10 @@ double rough_albedo(const EmbrechtsModel& model, double theta1, double phi1, con
   const bool isotropic = slopes.is_isotropic();
   // Incidence azimuth: irrelevant for isotropic slopes (computed in the plane xz); for anisotropic ones the slope
   // coordinates (g, psi) relative to the plane of incidence are rotated into the surface frame.
-  const double cf = isotropic ? 1.0 : std::cos(phi1), sf = isotropic ? 0.0 : std::sin(phi1);
+  // At normal incidence there is no azimuth: every phi1 gives the same rule, so tables at different azimuths
+  // agree exactly there.
+  const bool no_azimuth = isotropic || s1 == 0.0;
+  const double cf = no_azimuth ? 1.0 : std::cos(phi1), sf = no_azimuth ? 0.0 : std::sin(phi1);
   const Vec3 w_i{s1 * cf, s1 * sf, c1};
   const Masking m_i = slopes.masking(w_i);
 
@@ -54,6 +58,15 @@ double rough_albedo(const EmbrechtsModel& model, double theta1, double phi1, con
   // Limits on the ladders: the Gaussian keeps its measured set; heavy tails need the geometric ladder to g_cap.
   const size_t geometric_limit = gaussian ? 12 : 80, dist_limit = gaussian ? 18 : 80 + dist_breaks.size(),
                zenith_limit = gaussian ? 26 : dist_limit + 40;
+
+  // Anisotropic Gaussian (eq. (4) or any Smith form: the kink search is harmless without min): texture frame.
+  const auto* aniso = isotropic ? nullptr : dynamic_cast<const AnisotropicGaussianSlopes*>(&slopes);
+  const double aniso_c0 = aniso ? std::cos(aniso->orientation()) : 1.0;
+  const double aniso_s0 = aniso ? std::sin(aniso->orientation()) : 0.0;
+  const double inv_sx2 = aniso ? 1.0 / (aniso->s_x() * aniso->s_x()) : 0.0;
+  const double inv_sy2 = aniso ? 1.0 / (aniso->s_y() * aniso->s_y()) : 0.0;
+  const double wi_u = aniso_c0 * w_i.x + aniso_s0 * w_i.y, wi_v = -aniso_s0 * w_i.x + aniso_c0 * w_i.y;
+  const double q_ii = wi_u * wi_u * inv_sx2 + wi_v * wi_v * inv_sy2;
 
   const QuadratureRule gl = gauss_legendre(options.radial_order > 0 ? options.radial_order : radial_order(options.tolerance));
 
@@ -82,7 +95,35 @@ double rough_albedo(const EmbrechtsModel& model, double theta1, double phi1, con
     // exp(-u^2) is smooth on every piece).
     for (size_t k = 0; k < dist_breaks.size() && dist_breaks[k] < g_end && breaks.size() < dist_limit; ++k)
       breaks.push_back(dist_breaks[k]);
-    if (p < 0.0 && c1 > 0.0) {
+    if (aniso && c1 > 0.0) {
+      // Anisotropic Gaussian: min(C1, C2) switches where Lambda(w_o) = Lambda(w_i), i.e. where a = s_e cot(theta)
+      // of both directions agree; with Q(w) = w_u^2 / s_x^2 + w_v^2 / s_y^2 (texture frame), a^2 = w_z^2 / Q(w_xy).
+      // Along the ray gamma = g e, (1 + g^2) w_o is quadratic in g, and w_o,z^2 Q(w_i,xy) - cos1^2 Q(w_o,xy)
+      // factors into -4 g (cos1 - g b) H(g) (b = e . w_i,xy; g = 0 is the mirror direction itself, g = cos1 / b
+      // lies beyond the horizon), with the quadratic
+      //   H(g) = cos1^2 (q_ie - b q_ee) g^2 + cos1 (Q_i + cos1^2 q_ee) g + (b Q_i + cos1^2 q_ie),
+      // q_ie, q_ee the bilinear form of Q on (w_i,xy, e) and (e, e). Its roots in (0, g_end) are the kinks
+      // (isotropic: the single root -p / cos1, theta2 = theta1).
+      const double eu = aniso_c0 * ex + aniso_s0 * ey, ev = -aniso_s0 * ex + aniso_c0 * ey;
+      const double b = ex * w_i.x + ey * w_i.y;
+      const double q_ee = eu * eu * inv_sx2 + ev * ev * inv_sy2;
+      const double q_ie = wi_u * eu * inv_sx2 + wi_v * ev * inv_sy2;
+      const double qa = c1 * c1 * (q_ie - b * q_ee), qb = c1 * (q_ii + c1 * c1 * q_ee), qc = b * q_ii + c1 * c1 * q_ie;
+      auto add_root = [&](double g) {
+        if (g > 0.0 && g < g_end) breaks.push_back(g);
+      };
+      if (std::abs(qa) <= 1e-14 * (std::abs(qb) + std::abs(qc))) {
+        if (qb != 0.0) add_root(-qc / qb);
+      } else {
+        const double disc = qb * qb - 4.0 * qa * qc;
+        if (disc >= 0.0) {
+          // Cancellation-free pair of roots.
+          const double t = -0.5 * (qb + std::copysign(std::sqrt(disc), qb));
+          if (t != 0.0) add_root(qc / t);
+          add_root(t / qa);
+        }
+      }
+    } else if (p < 0.0 && c1 > 0.0) {
       const double g_kink = -p / c1;
       if (g_kink < g_end) breaks.push_back(g_kink);
     }
@@ -152,9 +193,11 @@ double rough_albedo(const EmbrechtsModel& model, double theta1, double phi1, con
   std::sort(psi_breaks.begin(), psi_breaks.end());
   int psi_order = options.psi_order != 0 ? options.psi_order
                   : options.tolerance >= 1e-7 ? 10 : options.tolerance >= 1e-8 ? 12 : -1;
-  // Anisotropic slopes vary along psi on the scale of the texture: 24 points per piece (measured 2.4e-8 relative
-  // against the adaptive rule at 1e-7 for s_x/s_y = 3, theta1 in [10, 89] deg, 6x faster), adaptive below 1e-8.
-  if (!isotropic && options.psi_order == 0) psi_order = options.tolerance >= 1e-8 ? 24 : -1;
+  // Anisotropic slopes vary along psi on the scale of the texture, and the kinks of min(C1, C2) move along the
+  // rays as psi turns (the roots of H(g) above enter and leave the radial range, or merge): adaptive
+  // Gauss-Kronrod. A fixed 24-point rule per piece was measured at 5e-3 relative error for s_x/s_y = 10 (1.5e-9
+  // for s_x/s_y = 2.9) against the adaptive rule at 1e-11, for about the same cost.
+  if (!isotropic && options.psi_order == 0) psi_order = -1;
   const QuadratureRule psi_rule = gauss_legendre(std::max(psi_order, 1));
   double value = 0.0;
   for (size_t k = 0; k + 1 < psi_breaks.size(); ++k) {
@@ -185,37 +228,89 @@ RhoSurfTable::RhoSurfTable(const EmbrechtsModel& model, double tolerance)
     build_panels([&](double theta) { return rough_albedo(model, theta, opt); }, panels_);
     return;
   }
-  // Anisotropic slopes: theta tables at incidence azimuths phi_j = j pi / M (rho_surf has period pi in phi,
-  // the slopes being centrally symmetric), trigonometric interpolation in between. M = 8, 16, 32: each doubling
-  // adds the midpoints, and the interpolant of the coarser set at those midpoints estimates the error.
-  auto add_tables = [&](int m_new, int stride_offset) {
-    for (int j = stride_offset; j < m_new; j += (stride_offset ? 2 : 1)) {
-      const double phi = kPi * j / m_new;
-      std::vector<Panel> panels;
-      build_panels([&](double theta) { return rough_albedo(model, theta, phi, opt); }, panels);
-      azimuth_tables_.emplace_back(phi, std::move(panels));
-    }
-    std::sort(azimuth_tables_.begin(), azimuth_tables_.end(),
-              [](const auto& x, const auto& y) { return x.first < y.first; });
+  // Anisotropic slopes: theta tables at equispaced incidence azimuths, trigonometric interpolation in between.
+  // rho_surf has period pi in phi (the slopes are centrally symmetric). The anisotropic Gaussian is moreover
+  // mirror-symmetric about its texture axes, rho(phi0 + a) = rho(phi0 - a): its tables are computed for
+  // a = phi - phi0 in [0, pi/2] only (M + 1 azimuths a_j = j pi / (2M)) and mirrored, so that M + 1 integrals
+  // give the 2M-point interpolant over the period. Other anisotropic distributions use M azimuths phi_j = j pi / M.
+  // With the kinks of min(C1, C2) placed exactly (rough_albedo), rho_surf is analytic in phi and its Fourier
+  // coefficients decay geometrically (measured for s_x = 0.7, s_y = 2 at theta = 89.9 deg: |c_k| / c_0 = 8e-7 at
+  // k = 16, 9e-10 at k = 24, in the harmonics cos(2 k a)). The set of M = 8 azimuths is checked at 4 of its
+  // midpoints (below) and doubled (16, 32, 64) until the interpolant agrees with them to 0.5 tolerance *
+  // max(rho, 1e-3); azimuth_error() reports that difference for the set kept.
+  const auto* aniso = dynamic_cast<const AnisotropicGaussianSlopes*>(&model.slopes());
+  const bool mirror = aniso != nullptr;
+  const double phi0 = aniso ? aniso->orientation() : 0.0;
+  std::vector<std::pair<double, std::vector<Panel>>> computed;  // (a or phi, table) of the integrated azimuths
+  auto table_at = [&](double phi) {
+    std::vector<Panel> panels;
+    build_panels([&](double theta) { return rough_albedo(model, theta, phi, opt); }, panels);
+    return panels;
   };
-  add_tables(8, 0);
-  for (int m = 16; m <= 32; m *= 2) {
-    // Values at the new midpoints from the coarse interpolant, compared after the new tables exist.
-    const std::vector<std::pair<double, std::vector<Panel>>> coarse = azimuth_tables_;
-    add_tables(m, 1);
-    double err = 0.0, scale = 1e-3;
-    for (int k = 0; k <= 16; ++k) {
-      const double theta = 0.5 * kPi * k / 16.0;
-      for (int j = 1; j < m; j += 2) {
-        const double phi = kPi * j / m;
-        const double exact = rough_from(azimuth_tables_[j].second, theta);
-        scale = std::max(scale, std::abs(exact));
-        err = std::max(err, std::abs(interpolate_azimuth(coarse, theta, phi) - exact));
-      }
+  // The full set over one period from the computed azimuths (mirrored for the Gaussian).
+  auto full_set = [&]() {
+    std::vector<std::pair<double, std::vector<Panel>>> full;
+    for (const auto& [a, panels] : computed) {
+      full.emplace_back(phi0 + a, panels);
+      if (mirror && a > 0.0 && a < 0.5 * kPi - 1e-12) full.emplace_back(phi0 - a, panels);
     }
-    azimuth_error_ = err;  // an estimate for the coarse set, so a bound for the finer one in practice
-    if (err <= 0.5 * tolerance * scale) break;
+    std::sort(full.begin(), full.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    return full;
+  };
+  const double range = mirror ? 0.5 * kPi : kPi;  // azimuths a in [0, range] (mirror) or [0, range)
+  // Tables at the azimuths j range / m, j in js.
+  auto tables_at = [&](int m, const std::vector<int>& js) {
+    std::vector<std::pair<double, std::vector<Panel>>> added;
+    for (int j : js) added.emplace_back(range * j / m, table_at(phi0 + range * j / m));
+    return added;
+  };
+  // Largest difference, relative to max(rho_surf, 1e-3), between the interpolant of `set` and the tables
+  // `checks`, at the Chebyshev nodes of their panels (where they are exact to quadrature accuracy) and halfway.
+  auto check_error = [&](const std::vector<std::pair<double, std::vector<Panel>>>& set,
+                         const std::vector<std::pair<double, std::vector<Panel>>>& checks) {
+    double err = 0.0;
+    for (const auto& [a, panels] : checks)
+      for (const Panel& pn : panels)
+        for (int j = 0; j <= 2 * pn.degree; ++j) {
+          const double theta = 0.5 * (pn.a + pn.b) - 0.5 * (pn.b - pn.a) * std::cos(0.5 * kPi * j / pn.degree);
+          const double exact = rough_from(panels, theta);
+          const double scale = std::max(std::abs(exact + specular_(theta)), 1e-3);
+          err = std::max(err, std::abs(interpolate_azimuth(set, theta, phi0 + a) - exact) / scale);
+        }
+    return err;
+  };
+  // Validation: the interpolant of m azimuths is checked at kChecks of the midpoints (spread over the range);
+  // if it fails, the other midpoints are added (the checked ones are reused) and the doubled set is checked at
+  // new midpoints. The interpolation error of an analytic function peaks between the nodes, so the midpoints
+  // are where it is largest.
+  constexpr int kChecks = 4, kMaxAzimuths = 64;
+  int m = 8;
+  {
+    std::vector<int> js;
+    for (int j = 0; j <= (mirror ? m : m - 1); ++j) js.push_back(j);
+    computed = tables_at(m, js);
   }
+  std::vector<std::pair<double, std::vector<Panel>>> set = full_set();
+  for (;;) {
+    std::vector<int> check_js;  // odd j of 2m
+    for (int k = 0; k < kChecks; ++k) check_js.push_back(2 * ((k * m) / kChecks) + 1);
+    if (mirror) check_js.back() = 2 * m - 1;  // the last midpoint, next to a = pi/2
+    std::sort(check_js.begin(), check_js.end());
+    check_js.erase(std::unique(check_js.begin(), check_js.end()), check_js.end());
+    const auto checks = tables_at(2 * m, check_js);
+    azimuth_error_ = check_error(set, checks);
+    if (azimuth_error_ <= 0.5 * tolerance || 2 * m > kMaxAzimuths) break;
+    std::vector<int> rest;
+    for (int j = 1; j <= 2 * m - 1; j += 2)
+      if (!std::binary_search(check_js.begin(), check_js.end(), j)) rest.push_back(j);
+    const auto added = tables_at(2 * m, rest);
+    computed.insert(computed.end(), checks.begin(), checks.end());
+    computed.insert(computed.end(), added.begin(), added.end());
+    std::sort(computed.begin(), computed.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    m *= 2;
+    set = full_set();
+  }
+  azimuth_tables_ = std::move(set);
 }
 
 void RhoSurfTable::build_panels(const std::function<double(double)>& albedo, std::vector<Panel>& panels) {

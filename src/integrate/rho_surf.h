@@ -51,11 +51,15 @@ double rough_albedo(const EmbrechtsModel& model, Vec3 w_i, const RoughAlbedoOpti
 // below tolerance * max(rho_surf, 1e-3), so the interpolant's error is controlled, not assumed.
 //
 // Anisotropic slopes: rho_surf(theta, phi) depends on the incidence azimuth too; the table is then 2D: theta
-// tables as above at M equispaced incidence azimuths phi_j = j pi / M (rho_surf has period pi in phi because
-// the slopes are centrally symmetric), joined by trigonometric interpolation in phi. M = 8 is doubled (16, 32)
-// until the coarser set's interpolant at the new azimuths agrees with them to tolerance * max(rho, 1e-3);
-// azimuth_error() reports the last such difference. (Direct evaluation on every call was tried first: an
-// r-table with its exact Q0/Qd integrals needs ~10^4 values at ~15 ms each, minutes per table.)
+// tables as above at equispaced incidence azimuths, joined by trigonometric interpolation in phi (period pi: the
+// slopes are centrally symmetric). The anisotropic Gaussian is also mirror-symmetric about its texture axes, so
+// its azimuths a = phi - phi0 are taken in [0, pi/2] only (M + 1 tables give the 2M-point interpolant). The set
+// (M = 8, 16, 32, 64) is validated a posteriori: 4 extra tables at midpoints between its azimuths, compared with
+// the interpolant at every Chebyshev node of their panels and halfway between; if the largest difference exceeds
+// 0.5 tolerance * max(rho_surf, 1e-3), M is doubled (the checked tables are reused). azimuth_error() is that
+// largest relative difference for the set kept (<= 0.5 tolerance unless M = 64 was not enough).
+// (Direct evaluation on every call was tried first: an r-table with its exact Q0/Qd integrals needs ~10^4 values
+// at ~2 ms each.)
 // The dense isotropic BRDF grid is refused for anisotropic slopes (io/scene.cpp): its axes assume isotropy.
 // operator()(theta) of an anisotropic table is rho_surf(theta, phi = 0).
 class RhoSurfTable {

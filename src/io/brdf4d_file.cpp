@@ -30,8 +30,30 @@ void shuffle4(const float* in, std::size_t n, unsigned char* out) {
   }
 }
 
+// One zlib stream per thread, reset for every chunk: a fresh deflateInit2 per chunk allocates and frees ~400 kB,
+// which glibc serves with mmap/munmap, so that system time (page faults) exceeded the compression itself.
+struct Deflater {
+  z_stream z{};
+  bool ready = false;
+  int level = -1;
+  z_stream* start(int lvl) {
+    if (ready && lvl == level) return deflateReset(&z) == Z_OK ? &z : nullptr;
+    if (ready) deflateEnd(&z);
+    z = z_stream{};
+    ready = deflateInit2(&z, lvl, Z_DEFLATED, 15, 8, Z_DEFAULT_STRATEGY) == Z_OK;
+    level = lvl;
+    return ready ? &z : nullptr;
+  }
+  Deflater() = default;
+  Deflater(const Deflater&) = delete;
+  Deflater& operator=(const Deflater&) = delete;
+  ~Deflater() {
+    if (ready) deflateEnd(&z);
+  }
+};
+
 // float32 conversion, shuffle and deflate of one chunk; false if a value is not finite.
-bool encode(const double* data, std::size_t n, int level, std::vector<float>& narrow,
+bool encode(const double* data, std::size_t n, int level, Deflater& deflater, std::vector<float>& narrow,
             std::vector<unsigned char>& scratch, Chunk& out) {
   const std::size_t raw = n * sizeof(float);
   narrow.resize(n);
@@ -48,21 +70,46 @@ bool encode(const double* data, std::size_t n, int level, std::vector<float>& na
     out.filter_mask = 0;
     return finite;
   }
-  // Deflate with the run-length strategy: a valid zlib stream (any inflater reads it) that compresses the
-  // shuffled floats almost as well as the default strategy (0.59 vs 0.56 of the size on a 2-deg grid) at twice
-  // the speed, because it looks for repeats of the previous byte only.
-  z_stream z{};
-  bool ok = deflateInit2(&z, level, Z_DEFLATED, 15, 8, Z_RLE) == Z_OK;
-  out.bytes.resize(deflateBound(&z, static_cast<uLong>(raw)));
+  // Level 1 ("fast"): of the four byte planes of the shuffled floats only the last (sign, exponent and the top
+  // mantissa bit) compresses well (to ~0.07 of its size on a 2-deg grid, with the run-length strategy); the three
+  // mantissa planes are close to random (0.92-0.98) and cost most of zlib's time. They go into stored blocks
+  // (a memcpy) unless a quarter of their bytes are zero (a term that vanishes, e.g. the volume term with
+  // alpha_v = 0), and the stream switches to RLE for the rest with deflateParams: one valid zlib stream, which
+  // HDF5's deflate filter decodes, for 0.77 instead of 0.75 of the size at ~5x the speed (measured with zlib on
+  // the shuffled planes: 750 vs 135 MB/s). Levels 2-9: zlib's default strategy on everything at that level.
+  const bool fast = level == 1;
+  // The fast mode starts every chunk stored (level 0, default strategy): deflateReset keeps the parameters of
+  // the previous chunk, so they are set again before any input.
+  z_stream* zp = deflater.start(fast ? 0 : level);
+  bool ok = zp != nullptr && (!fast || deflateParams(zp, 0, Z_DEFAULT_STRATEGY) == Z_OK);
+  z_stream& z = *(zp ? zp : &deflater.z);
+  out.bytes.resize(raw + raw / 8 + 1024);  // >= deflateBound for any level and strategy
   if (ok) {
-    z.next_in = scratch.data();
-    z.avail_in = static_cast<uInt>(raw);
     z.next_out = out.bytes.data();
     z.avail_out = static_cast<uInt>(out.bytes.size());
-    ok = deflate(&z, Z_FINISH) == Z_STREAM_END;
+    if (fast) {
+      int current = 0;  // 0: stored, 1: RLE
+      for (std::size_t k = 0; k < 4 && ok; ++k) {
+        const unsigned char* plane = scratch.data() + k * n;
+        std::size_t zeros = 0;
+        if (k < 3)
+          for (std::size_t e = 0; e < n; ++e) zeros += plane[e] == 0;
+        const int want = (k == 3 || 4 * zeros > n) ? 1 : 0;
+        if (want != current) {
+          ok = deflateParams(&z, want ? 1 : 0, want ? Z_RLE : Z_DEFAULT_STRATEGY) == Z_OK;
+          current = want;
+        }
+        z.next_in = const_cast<unsigned char*>(plane);
+        z.avail_in = static_cast<uInt>(n);
+        ok = ok && deflate(&z, k == 3 ? Z_FINISH : Z_NO_FLUSH) == (k == 3 ? Z_STREAM_END : Z_OK) && z.avail_in == 0;
+      }
+    } else {
+      z.next_in = scratch.data();
+      z.avail_in = static_cast<uInt>(raw);
+      ok = deflate(&z, Z_FINISH) == Z_STREAM_END;
+    }
   }
   const std::size_t len = z.total_out;
-  deflateEnd(&z);
   if (!ok || len >= raw) {
     out.bytes.assign(scratch.begin(), scratch.end());
     out.filter_mask = 0x2;  // filter #1 (deflate) skipped
@@ -136,10 +183,11 @@ void Brdf4DWriter::write_plane(const Plane4D& plane) {
   {
     std::vector<unsigned char> scratch;
     std::vector<float> narrow;
+    Deflater deflater;
 #pragma omp for schedule(dynamic, 1)
     for (long c = 0; c < static_cast<long>(3 * np); ++c) {
       const std::size_t k = static_cast<std::size_t>(c) / np, j = static_cast<std::size_t>(c) % np;
-      finite = encode(src[k] + j * lobe, lobe, s.storage.deflate_level, narrow, scratch, s.chunks[c]) && finite;
+      finite = encode(src[k] + j * lobe, lobe, s.storage.deflate_level, deflater, narrow, scratch, s.chunks[c]) && finite;
     }
   }
   if (!finite) throw std::runtime_error("internal error: non-finite value in /brdf4d");

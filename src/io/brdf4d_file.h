@@ -21,7 +21,7 @@
 namespace rb {
 
 struct Brdf4DStorage {
-  int deflate_level = 1;  // zlib level 1..9; 0: chunked but uncompressed (fastest)
+  int deflate_level = 1;  // zlib level: 1 fast (exponent bytes only, see encode), 2..9 all bytes; 0 uncompressed
   int threads = 0;        // compression threads (<= 0: OpenMP's default)
 };
 

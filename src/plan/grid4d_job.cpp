@@ -38,7 +38,11 @@ Grid4DJobReport run_grid4d_job(const Scene& scene_in, const std::string& path, i
     Brdf4DWriter writer(root, axes, Brdf4DStorage{deflate_level, job.threads});
     std::vector<double> spec(axes.theta_deg.size());
     const auto tr = std::chrono::steady_clock::now();
-    const RhoSurfOnAxes rho = rho_surf_on_axes(*job.model, axes, scene.tolerance, job.threads);
+    // The r-tables' rho_surf table (built whenever there is a volume term) serves the grid too, within its
+    // tolerance; without a volume term rho_surf is only reported, integrated on the axes.
+    const bool table_ready = job.rho_surf.depends_on_azimuth() && job.rho_surf.tolerance() <= scene.tolerance;
+    const RhoSurfOnAxes rho = table_ready ? rho_surf_on_axes(job.rho_surf, axes)
+                                          : rho_surf_on_axes(*job.model, axes, scene.tolerance, job.threads);
     const double rho_seconds = since(tr);
     const Grid4DStats st = compute_brdf_grid4d(
         *job.model, axes, scene.tolerance, job.threads,
