@@ -1,7 +1,9 @@
 // The 4D grid benchmark: an anisotropic Gaussian surface, rho_surf on the axes, the fast kernel and the
 // compressed streamed write of /brdf4d, repeated; prints each run and the medians (wall, CPU, phases, cells/s,
 // MB/s written, file size) with the load average before and after.
-//   bench_grid4d THETA_STEP PHI_STEP THREADS DEFLATE REPEATS OUT.h5 [RHO_TOLERANCE]
+//   bench_grid4d THETA_STEP PHI_STEP THREADS DEFLATE REPEATS OUT.h5 [RHO_TOLERANCE] [table]
+// With `table`, rho_surf comes from the 2D RhoSurfTable (what the 4D job does when there is a volume term)
+// instead of integrals on the axes.
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -13,6 +15,8 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <omp.h>
 
 #include "grids/brdf_grid4d.h"
 #include "io/brdf4d_file.h"
@@ -50,6 +54,7 @@ int main(int argc, char** argv) {
   const int threads = std::atoi(argv[3]), deflate = std::atoi(argv[4]), repeats = std::atoi(argv[5]);
   const std::string out = argv[6];
   const double tol = argc > 7 ? std::atof(argv[7]) : 1e-6;
+  const bool use_table = argc > 8 && std::string(argv[8]) == "table";
   SurfaceParams p;
   p.ior = {1.5, 0.0};
   p.alpha_v = 0.3;
@@ -64,7 +69,9 @@ int main(int argc, char** argv) {
     const double c0 = cpu_seconds();
     const auto t0 = std::chrono::steady_clock::now();
     const auto tr = std::chrono::steady_clock::now();
-    const RhoSurfOnAxes rho = rho_surf_on_axes(model, axes, tol, threads);
+    omp_set_num_threads(threads);
+    const RhoSurfOnAxes rho = use_table ? rho_surf_on_axes(RhoSurfTable(model, tol), axes)
+                                        : rho_surf_on_axes(model, axes, tol, threads);
     const double rho_t = std::chrono::duration<double>(std::chrono::steady_clock::now() - tr).count();
     Grid4DStats st;
     {

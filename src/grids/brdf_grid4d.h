@@ -20,10 +20,10 @@
 // phi_i + 180 the lobe of phi_i rotated by 180 deg in phi_o, and rho_surf(theta, phi + 180) = rho_surf(theta,
 // phi); the mirror planes of the anisotropic Gaussian (its texture axes) make rho_surf(theta, phi0 + a) =
 // rho_surf(theta, phi0 - a). Not used: reciprocity (the partner cell q(o, i) lies in another theta_i plane,
-// which streaming has already written); a cosine series in the azimuth for rho_surf (tried: with 17 or 33
-// azimuths its error stays at 5e-4 / 3e-5 for s_x/s_y = 7.5, algebraic convergence, so the azimuthal dependence
-// is not smooth enough); and the mirror planes for the lobes (they map the grid onto itself only
-// when 2 phi0 is a multiple of the step, and the rough kernel is not the bottleneck: compression is).
+// which streaming has already written), and the mirror planes for the lobes (they map the grid onto itself only
+// when 2 phi0 is a multiple of the step). rho_surf itself is analytic in phi once the quadrature places the kinks
+// of min(C1, C2) exactly (integrate/rho_surf.h): the 4D job takes it from the r-tables' 2D RhoSurfTable when that
+// exists (volume term present), and integrates on the axes otherwise.
 #include <cstddef>
 #include <functional>
 #include <vector>

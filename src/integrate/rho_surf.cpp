@@ -238,13 +238,19 @@ RhoSurfTable::RhoSurfTable(const EmbrechtsModel& model, double tolerance)
   // k = 16, 9e-10 at k = 24, in the harmonics cos(2 k a)). The set of M = 8 azimuths is checked at 4 of its
   // midpoints (below) and doubled (16, 32, 64) until the interpolant agrees with them to 0.5 tolerance *
   // max(rho, 1e-3); azimuth_error() reports that difference for the set kept.
+  // The azimuth validation below compares the finished interpolant with independent tables, so it checks the
+  // theta interpolation and the quadrature as well: the theta tables can use a looser tail criterion than the
+  // 1D table (measured: 0.05 left the 2D table 1000x more accurate than asked), and the quadrature a tolerance
+  // closer to the target (the adaptive azimuth rule reaches ~3e-9 at 1e-6).
+  RoughAlbedoOptions opt_2d;
+  opt_2d.tolerance = kQuadratureFraction2D * tolerance;
   const auto* aniso = dynamic_cast<const AnisotropicGaussianSlopes*>(&model.slopes());
   const bool mirror = aniso != nullptr;
   const double phi0 = aniso ? aniso->orientation() : 0.0;
   std::vector<std::pair<double, std::vector<Panel>>> computed;  // (a or phi, table) of the integrated azimuths
   auto table_at = [&](double phi) {
     std::vector<Panel> panels;
-    build_panels([&](double theta) { return rough_albedo(model, theta, phi, opt); }, panels);
+    build_panels([&](double theta) { return rough_albedo(model, theta, phi, opt_2d); }, panels, kTailFraction2D);
     return panels;
   };
   // The full set over one period from the computed azimuths (mirrored for the Gaussian).
@@ -313,7 +319,8 @@ RhoSurfTable::RhoSurfTable(const EmbrechtsModel& model, double tolerance)
   azimuth_tables_ = std::move(set);
 }
 
-void RhoSurfTable::build_panels(const std::function<double(double)>& albedo, std::vector<Panel>& panels) {
+void RhoSurfTable::build_panels(const std::function<double(double)>& albedo, std::vector<Panel>& panels,
+                                double tail_fraction) {
   const double tolerance = tolerance_;
   // Values at the Lobatto points of degree kDegree; the points of degree kDegree/2 are every other one, so a
   // panel is first tried at the lower degree and refined without discarding any integral.
@@ -323,7 +330,7 @@ void RhoSurfTable::build_panels(const std::function<double(double)>& albedo, std
     double scale = 1e-3;
     for (int j = 0; j < count; ++j) scale = std::max(scale, std::abs(f[j]));
     const double tail = std::abs(coeffs[n]) + std::abs(coeffs[n - 1]) + std::abs(coeffs[n - 2]);
-    return tail <= 0.05 * tolerance * scale;
+    return tail <= tail_fraction * tolerance * scale;
   };
 
   // Panels are refined breadth first: every round gathers the integrals that all pending panels need (the even

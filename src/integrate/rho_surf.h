@@ -18,9 +18,12 @@
 // integrand is <= w), the distribution adds its own radial break points (radial_breaks: Gaussian steps 1.5 of
 // u = s g, tabulated samples, mixture components' scales) and the geometric ladder 1/2, 1, 2, ... continues
 // to the cap for heavy tails. The isotropic Gaussian path is unchanged (same breaks, same rules).
-// Anisotropic slopes are not symmetric about the plane of incidence: psi runs over [0, 2 pi] (24-point
-// Gauss-Legendre per piece for tolerance >= 1e-8, adaptive below), and the albedo depends on the incidence
-// azimuth phi1 (surface frame) as well.
+// Anisotropic slopes are not symmetric about the plane of incidence: psi runs over [0, 2 pi] (adaptive
+// Gauss-Kronrod), and the albedo depends on the incidence azimuth phi1 (surface frame) as well. For the
+// anisotropic Gaussian the kink of min(C1, C2) is not at theta2 = theta1 but where a = s_e cot(theta) of both
+// directions agree: along each ray these are the roots of a quadratic in g (rho_surf.cpp), split points of the
+// radial rule like the isotropic kink. (Before, the isotropic break was used: the radial rule then integrated a
+// kink, its error was 3e-6 at radial order 12 and a 1e-6 result took the adaptive rule seconds.)
 #include <functional>
 #include <utility>
 #include <vector>
@@ -95,7 +98,10 @@ class RhoSurfTable {
     double coeffs[kDegree + 1];
   };
   double specular_(double theta) const;
-  void build_panels(const std::function<double(double)>& albedo, std::vector<Panel>& panels);
+  // Panels are accepted when their last Chebyshev coefficients are below tail_fraction * tolerance * scale.
+  void build_panels(const std::function<double(double)>& albedo, std::vector<Panel>& panels,
+                    double tail_fraction = 0.05);
+  static constexpr double kTailFraction2D = 0.25, kQuadratureFraction2D = 0.3;  // anisotropic tables
   static double rough_from(const std::vector<Panel>& panels, double theta);
   static double interpolate_azimuth(const std::vector<std::pair<double, std::vector<Panel>>>& tables, double theta,
                                     double phi);

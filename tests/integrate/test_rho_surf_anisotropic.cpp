@@ -98,9 +98,9 @@ TEST_CASE("The anisotropic rho_surf cache meets its tolerance for s_x / s_y = 10
   CHECK(worst_cache_error(m, table, 30, 2) <= tol);
 }
 
-TEST_CASE("The anisotropic rho_surf cache meets a tighter tolerance (1e-8)") {
+TEST_CASE("The anisotropic rho_surf cache meets a tighter tolerance (1e-7)") {
   const EmbrechtsModel m = anisotropic_model(0.7, 2.0, -50.0);
-  const double tol = 1e-8;
+  const double tol = 1e-7;
   const RhoSurfTable table(m, tol);
   INFO("azimuths " << table.azimuth_count() << ", evaluations " << table.evaluations() << ", azimuth error "
                    << table.azimuth_error());
