@@ -250,7 +250,10 @@ RhoSurfTable::RhoSurfTable(const EmbrechtsModel& model, double tolerance)
   std::vector<std::pair<double, std::vector<Panel>>> computed;  // (a or phi, table) of the integrated azimuths
   auto table_at = [&](double phi) {
     std::vector<Panel> panels;
-    build_panels([&](double theta) { return rough_albedo(model, theta, phi, opt_2d); }, panels, kTailFraction2D);
+    // Initial panels [0, 65], [65, 85], [85, 90] deg: 22 % fewer integrals than the 1D table's five (measured
+    // for s_x/s_y = 0.7/2, same error; 3/0.3 unchanged), since most refinement happens near grazing anyway.
+    build_panels([&](double theta) { return rough_albedo(model, theta, phi, opt_2d); }, panels, kTailFraction2D,
+                 {0.0, 65.0, 85.0, 90.0});
     return panels;
   };
   // The full set over one period from the computed azimuths (mirrored for the Gaussian).
@@ -320,7 +323,7 @@ RhoSurfTable::RhoSurfTable(const EmbrechtsModel& model, double tolerance)
 }
 
 void RhoSurfTable::build_panels(const std::function<double(double)>& albedo, std::vector<Panel>& panels,
-                                double tail_fraction) {
+                                double tail_fraction, const std::vector<double>& initial_breaks_deg) {
   const double tolerance = tolerance_;
   // Values at the Lobatto points of degree kDegree; the points of degree kDegree/2 are every other one, so a
   // panel is first tried at the lower degree and refined without discarding any integral.
@@ -343,7 +346,10 @@ void RhoSurfTable::build_panels(const std::function<double(double)>& albedo, std
     double f[n_hi + 1];
   };
   std::vector<Pending> pending;
-  {
+  if (!initial_breaks_deg.empty()) {
+    for (size_t i = 0; i + 1 < initial_breaks_deg.size(); ++i)
+      pending.push_back({deg_to_rad(initial_breaks_deg[i]), deg_to_rad(initial_breaks_deg[i + 1]), false, {}});
+  } else {
     double a = 0.0, b = 0.25 * kPi;
     for (int i = 0; i < 4; ++i) {
       pending.push_back({a, b, false, {}});

@@ -99,8 +99,10 @@ class RhoSurfTable {
   };
   double specular_(double theta) const;
   // Panels are accepted when their last Chebyshev coefficients are below tail_fraction * tolerance * scale.
+  // The first panels are [0, 45], then halving towards 90 deg, unless initial_breaks_deg (increasing, from 0 to
+  // 90) is given.
   void build_panels(const std::function<double(double)>& albedo, std::vector<Panel>& panels,
-                    double tail_fraction = 0.05);
+                    double tail_fraction = 0.05, const std::vector<double>& initial_breaks_deg = {});
   static constexpr double kTailFraction2D = 0.25, kQuadratureFraction2D = 0.3;  // anisotropic tables
   static double rough_from(const std::vector<Panel>& panels, double theta);
   static double interpolate_azimuth(const std::vector<std::pair<double, std::vector<Panel>>>& tables, double theta,
