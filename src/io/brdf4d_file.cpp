@@ -62,14 +62,14 @@ bool encode(const double* data, std::size_t n, int level, Deflater& deflater, st
     narrow[e] = static_cast<float>(data[e]);
     finite &= std::isfinite(data[e]);
   }
-  scratch.resize(raw);
-  shuffle4(narrow.data(), n, scratch.data());
-  if (level <= 0) {  // chunked, unfiltered storage: the shuffled bytes are not what the file wants
+  if (level <= 0) {  // chunked, unfiltered storage: the floats as they are (no shuffle)
     out.bytes.resize(raw);
     std::memcpy(out.bytes.data(), narrow.data(), raw);
     out.filter_mask = 0;
     return finite;
   }
+  scratch.resize(raw);
+  shuffle4(narrow.data(), n, scratch.data());
   // Level 1 ("fast"): of the four byte planes of the shuffled floats only the last (sign, exponent and the top
   // mantissa bit) compresses well (to ~0.07 of its size on a 2-deg grid, with the run-length strategy); the three
   // mantissa planes are close to random (0.92-0.98) and cost most of zlib's time. They go into stored blocks
