@@ -18,9 +18,12 @@
 // integrand is <= w), the distribution adds its own radial break points (radial_breaks: Gaussian steps 1.5 of
 // u = s g, tabulated samples, mixture components' scales) and the geometric ladder 1/2, 1, 2, ... continues
 // to the cap for heavy tails. The isotropic Gaussian path is unchanged (same breaks, same rules).
-// Anisotropic slopes are not symmetric about the plane of incidence: psi runs over [0, 2 pi] (24-point
-// Gauss-Legendre per piece for tolerance >= 1e-8, adaptive below), and the albedo depends on the incidence
-// azimuth phi1 (surface frame) as well.
+// Anisotropic slopes are not symmetric about the plane of incidence: psi runs over [0, 2 pi] (adaptive
+// Gauss-Kronrod), and the albedo depends on the incidence azimuth phi1 (surface frame) as well. For the
+// anisotropic Gaussian the kink of min(C1, C2) is not at theta2 = theta1 but where a = s_e cot(theta) of both
+// directions agree: along each ray these are the roots of a quadratic in g (rho_surf.cpp), split points of the
+// radial rule like the isotropic kink. (Before, the isotropic break was used: the radial rule then integrated a
+// kink, its error was 3e-6 at radial order 12 and a 1e-6 result took the adaptive rule seconds.)
 #include <functional>
 #include <utility>
 #include <vector>
@@ -51,11 +54,15 @@ double rough_albedo(const EmbrechtsModel& model, Vec3 w_i, const RoughAlbedoOpti
 // below tolerance * max(rho_surf, 1e-3), so the interpolant's error is controlled, not assumed.
 //
 // Anisotropic slopes: rho_surf(theta, phi) depends on the incidence azimuth too; the table is then 2D: theta
-// tables as above at M equispaced incidence azimuths phi_j = j pi / M (rho_surf has period pi in phi because
-// the slopes are centrally symmetric), joined by trigonometric interpolation in phi. M = 8 is doubled (16, 32)
-// until the coarser set's interpolant at the new azimuths agrees with them to tolerance * max(rho, 1e-3);
-// azimuth_error() reports the last such difference. (Direct evaluation on every call was tried first: an
-// r-table with its exact Q0/Qd integrals needs ~10^4 values at ~15 ms each, minutes per table.)
+// tables as above at equispaced incidence azimuths, joined by trigonometric interpolation in phi (period pi: the
+// slopes are centrally symmetric). The anisotropic Gaussian is also mirror-symmetric about its texture axes, so
+// its azimuths a = phi - phi0 are taken in [0, pi/2] only (M + 1 tables give the 2M-point interpolant). The set
+// (M = 8, 16, 32, 64) is validated a posteriori: 4 extra tables at midpoints between its azimuths, compared with
+// the interpolant at every Chebyshev node of their panels and halfway between; if the largest difference exceeds
+// 0.5 tolerance * max(rho_surf, 1e-3), M is doubled (the checked tables are reused). azimuth_error() is that
+// largest relative difference for the set kept (<= 0.5 tolerance unless M = 64 was not enough).
+// (Direct evaluation on every call was tried first: an r-table with its exact Q0/Qd integrals needs ~10^4 values
+// at ~2 ms each.)
 // The dense isotropic BRDF grid is refused for anisotropic slopes (io/scene.cpp): its axes assume isotropy.
 // operator()(theta) of an anisotropic table is rho_surf(theta, phi = 0).
 class RhoSurfTable {
@@ -91,7 +98,12 @@ class RhoSurfTable {
     double coeffs[kDegree + 1];
   };
   double specular_(double theta) const;
-  void build_panels(const std::function<double(double)>& albedo, std::vector<Panel>& panels);
+  // Panels are accepted when their last Chebyshev coefficients are below tail_fraction * tolerance * scale.
+  // The first panels are [0, 45], then halving towards 90 deg, unless initial_breaks_deg (increasing, from 0 to
+  // 90) is given.
+  void build_panels(const std::function<double(double)>& albedo, std::vector<Panel>& panels,
+                    double tail_fraction = 0.05, const std::vector<double>& initial_breaks_deg = {});
+  static constexpr double kTailFraction2D = 0.25, kQuadratureFraction2D = 0.3;  // anisotropic tables
   static double rough_from(const std::vector<Panel>& panels, double theta);
   static double interpolate_azimuth(const std::vector<std::pair<double, std::vector<Panel>>>& tables, double theta,
                                     double phi);

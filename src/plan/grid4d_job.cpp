@@ -76,7 +76,11 @@ void stream_grid(Brdf4DWriter& writer, PlaneRecords& rec, const JobResult& job, 
   const auto tg = std::chrono::steady_clock::now();
   const hsize_t nt = axes.theta_deg.size();
   const auto tr = std::chrono::steady_clock::now();
-  const RhoSurfOnAxes rho = rho_surf_on_axes(*job.model, axes, scene.tolerance, job.threads);
+  // The r-tables' rho_surf table (built whenever there is a volume term) serves the grid too, within its
+  // tolerance; without a volume term rho_surf is only reported, integrated on the axes.
+  const bool table_ready = job.rho_surf.depends_on_azimuth() && job.rho_surf.tolerance() <= scene.tolerance;
+  const RhoSurfOnAxes rho = table_ready ? rho_surf_on_axes(job.rho_surf, axes)
+                                        : rho_surf_on_axes(*job.model, axes, scene.tolerance, job.threads);
   rep.rho_seconds = since(tr);
   if (stop_requested(stop)) throw Interrupted("interrupted before the 4D grid");
   for (std::uint8_t d : rec.done) rep.planes_resumed += d != 0;
@@ -131,8 +135,8 @@ Grid4DJobReport run_grid4d_job(const Scene& scene_in, const std::string& path, i
     writer = open_writer(cp->root(), axes, Brdf4DStorage{deflate_level, threads_hint}, &*cp, rec);
   }
 
-  // The r-tables. A checkpoint keeps them once written (for an anisotropic scene with a volume term the rho_surf
-  // table behind them costs minutes): a resumed run then only rebuilds the model.
+  // The r-tables. A checkpoint keeps them once written (their exact Q0/Qd integrals and, with second order, their
+  // random walks are the costly part): a resumed run then rebuilds only the model and the rho_surf table.
   JobResult job;
   const bool rtables_kept = cp && cp->resumed() && cp->state().has_attribute("rtables_done") &&
                             cp->state().read_int64_attribute("rtables_done") == 1;
@@ -141,6 +145,10 @@ Grid4DJobReport run_grid4d_job(const Scene& scene_in, const std::string& path, i
     job.threads = scene.threads > 0 ? scene.threads : omp_get_max_threads();
     omp_set_num_threads(job.threads);
     job.effects = nlohmann::json::parse(cp->state().read_string_attribute("effects")).get<std::vector<std::string>>();
+    // The grid takes rho_surf from the table that run_job builds for a volume term of anisotropic slopes: rebuild
+    // it (deterministic), so that a resumed grid equals an uninterrupted one bit for bit.
+    if (!job.model->slopes().is_isotropic() && scene.surface.alpha_v > 0)
+      job.rho_surf = RhoSurfTable(*job.model, scene.tolerance);
   } else {
     job = run_job(scene, progress, JobCheckpoint{nullptr, checkpoint.stop});
     if (cp) {
