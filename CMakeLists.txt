@@ -22,6 +22,18 @@ if(ROADBRDF_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Fuzz targets (tests/fuzz/fuzz_*.cpp, docs/fuzzing.md): a separate configuration with clang, whose libFuzzer
+# and sanitizers instrument every library; scripts/fuzz.sh configures, builds and runs them.
+option(ROADBRDF_FUZZ "Build the libFuzzer targets (clang only; a separate build directory)" OFF)
+if(ROADBRDF_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ROADBRDF_FUZZ needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(OpenMP REQUIRED)
 # HL: the dimension-scale API (H5DS) lives in libhdf5_hl.
 find_package(HDF5 REQUIRED COMPONENTS C HL)
@@ -152,7 +164,8 @@ foreach(test_src ${TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE
       ROADBRDF_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
       ROADBRDF_BINARY="$<TARGET_FILE:roadbrdf>"
-      ROADBRDF_TEST_TMP="${CMAKE_BINARY_DIR}/test-tmp")
+      ROADBRDF_TEST_TMP="${CMAKE_BINARY_DIR}/test-tmp"
+      ROADBRDF_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(${name} roadbrdf)
   add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 endforeach()
@@ -167,11 +180,31 @@ endforeach()
 
 # Micro-benchmarks (Google Benchmark, optional): every bench/bench_*.cpp is its own executable.
 find_package(benchmark QUIET)
-if(benchmark_FOUND)
+if(benchmark_FOUND AND NOT ROADBRDF_SANITIZE AND NOT ROADBRDF_FUZZ)
   file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/bench_*.cpp)
   foreach(bench_src ${BENCH_SOURCES})
     get_filename_component(bench_name ${bench_src} NAME_WE)
     add_executable(${bench_name} ${bench_src})
     target_link_libraries(${bench_name} PRIVATE ${ROADBRDF_LIBS} benchmark::benchmark)
+  endforeach()
+endif()
+
+# Under the sanitizers every test runs, and tests whose cost is in sheer size read ROADBRDF_SANITIZER_BUILD
+# (tests/test_support.h: rbtest::sanitizer_build()) to use reduced sizes; the roadbrdf binary they start is the
+# instrumented one, so the Python tests exercise it too.
+if(ROADBRDF_SANITIZE)
+  get_property(all_tests DIRECTORY PROPERTY TESTS)
+  set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT
+      "ROADBRDF_SANITIZER_BUILD=1;ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:halt_on_error=1;UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=${CMAKE_SOURCE_DIR}/tests/sanitizer/ubsan.supp")
+endif()
+
+if(ROADBRDF_FUZZ)
+  file(GLOB FUZZ_SOURCES CONFIGURE_DEPENDS tests/fuzz/fuzz_*.cpp)
+  foreach(fuzz_src ${FUZZ_SOURCES})
+    get_filename_component(fuzz_name ${fuzz_src} NAME_WE)
+    add_executable(${fuzz_name} ${fuzz_src})
+    target_link_libraries(${fuzz_name} PRIVATE rb_io)
+    target_include_directories(${fuzz_name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/fuzz)
+    target_link_options(${fuzz_name} PRIVATE -fsanitize=fuzzer)
   endforeach()
 endif()

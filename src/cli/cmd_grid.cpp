@@ -54,7 +54,8 @@ Action add_grid_command(CLI::App& app) {
       };
       if (!(opt->theta_step > 0) && !given("theta_step_deg")) scene.brdf->theta_step_deg = 2.0;
       if (!(opt->phi_step > 0) && !given("phi_step_deg")) scene.brdf->phi_step_deg = 2.0;
-      const Grid4DJobReport r = run_grid4d_job(scene, opt->output, opt->deflate, make_progress(opt->quiet));
+      Grid4DJobReport r;
+      write_output(opt->output, [&] { r = run_grid4d_job(scene, opt->output, opt->deflate, make_progress(opt->quiet)); });
       const double mb = 1e-6 * static_cast<double>(r.stored_bytes);
       fmt::print("grid4d {} x {} x {} x {} = {} cells ({} kernel): rho_surf {:.3f} s ({} integrals), compute {:.3f} s, "
                  "compress+write {:.3f} s, grid {:.3f} s ({:.3g} cells/s, {:.1f} MB/s stored, {:.1f} MB/s raw), "
@@ -69,8 +70,10 @@ Action add_grid_command(CLI::App& app) {
     const JobResult job = run_job(scene, make_progress(opt->quiet));
     const auto t1 = std::chrono::steady_clock::now();
     Provenance prov{job.effects, scene.tolerance, job.threads, std::chrono::duration<double>(t1 - t0).count()};
-    write_result_file(opt->output, scene, *job.model, job.rtables, &*job.brdf, prov, [&](const h5::Group& root) {
-      if (wants_spectral_rtable(scene)) write_spectral_rtables(root, scene, job.rtables);
+    write_output(opt->output, [&] {
+      write_result_file(opt->output, scene, *job.model, job.rtables, &*job.brdf, prov, [&](const h5::Group& root) {
+        if (wants_spectral_rtable(scene)) write_spectral_rtables(root, scene, job.rtables);
+      });
     });
     const double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     const double cells = static_cast<double>(job.brdf->axes.cells());

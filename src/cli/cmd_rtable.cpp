@@ -82,8 +82,10 @@ Action add_rtable_command(CLI::App& app) {
     if (!opt->output.empty()) {
       Provenance prov{job.effects, scene.tolerance, job.threads,
                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
-      write_result_file(opt->output, scene, *job.model, job.rtables, nullptr, prov, [&](const h5::Group& root) {
-        if (wants_spectral_rtable(scene)) write_spectral_rtables(root, scene, job.rtables);
+      write_output(opt->output, [&] {
+        write_result_file(opt->output, scene, *job.model, job.rtables, nullptr, prov, [&](const h5::Group& root) {
+          if (wants_spectral_rtable(scene)) write_spectral_rtables(root, scene, job.rtables);
+        });
       });
     }
     for (const RTable& t : job.rtables) {

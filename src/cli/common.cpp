@@ -7,6 +7,7 @@
 
 #include "grids/standard_grid.h"
 #include "io/atomic_file.h"
+#include "io/hdf5.h"
 
 namespace rb::cli {
 
@@ -66,6 +67,14 @@ std::string format_second_order_summary(const RTable& t) {
 
 void require_writable_output(const std::string& path) {
   if (auto problem = check_output_writable(path)) throw BadInput(*problem);
+}
+
+void write_output(const std::string& target, const std::function<void()>& write) {
+  try {
+    write();
+  } catch (const h5::Error& e) {
+    throw std::runtime_error(fmt::format("cannot write '{}': {}", target, e.what()));
+  }
 }
 
 }  // namespace rb::cli

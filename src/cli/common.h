@@ -1,5 +1,6 @@
 #pragma once
 // Shared pieces of the subcommands: the exit-status convention, progress on stderr, table printing.
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -36,5 +37,11 @@ std::string format_second_order_summary(const RTable& table);
 
 // Checks that the output path can be written before any work is done (exit 2 otherwise).
 void require_writable_output(const std::string& path);
+
+// Runs `write`, which writes the output file `target` (through AtomicOutputPath, so a failure leaves no file at
+// the target). An HDF5 failure on the way (disk full, file size limit, I/O error) becomes one
+// std::runtime_error "cannot write '<target>': <HDF5's one-line reason>", which main reports as an internal
+// failure (exit 1); HDF5 names only the temporary, the user wants the name they gave.
+void write_output(const std::string& target, const std::function<void()>& write);
 
 }  // namespace rb::cli

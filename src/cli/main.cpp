@@ -1,5 +1,8 @@
 // roadbrdf: command-line entry point. Each subcommand lives in its own file (cli/cmd_*.cpp); this file only
 // dispatches and turns errors into the exit-status convention of cli/common.h.
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <map>
 
@@ -15,6 +18,10 @@
 
 int main(int argc, char** argv) {
   using namespace rb::cli;
+  // A file-size limit (RLIMIT_FSIZE, e.g. `ulimit -f`) would otherwise kill the process with SIGXFSZ in the
+  // middle of a write; ignored, the write fails with EFBIG and is reported like a full disk (exit 1, no file
+  // at the target).
+  std::signal(SIGXFSZ, SIG_IGN);
   g_argv.assign(argv, argv + argc);
   CLI::App app{"roadbrdf: Embrechts' road-surface reflection model, CIE r-tables and BRDF grids in HDF5"};
   app.set_version_flag("--version", std::string(rb::kToolVersion) + " (" + rb::kGitCommit + ")");
@@ -44,21 +51,28 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "roadbrdf: {}\n", e.what());
     return kExitBadInput;
   }
+  int status = kExitFailure;
   try {
     for (auto& [sub, action] : actions)
       if (sub->parsed()) return action();
   } catch (const BadInput& e) {
     fmt::print(stderr, "roadbrdf: {}\n", e.what());
-    return kExitBadInput;
+    status = kExitBadInput;
   } catch (const rb::SceneError& e) {
     fmt::print(stderr, "roadbrdf: {}\n", e.what());
-    return kExitBadInput;
+    status = kExitBadInput;
   } catch (const rb::FormatError& e) {
     fmt::print(stderr, "roadbrdf: {}\n", e.what());
-    return kExitBadInput;
+    status = kExitBadInput;
   } catch (const std::exception& e) {
     fmt::print(stderr, "roadbrdf: error: {}\n", e.what());
-    return kExitFailure;
+    status = kExitFailure;
   }
-  return kExitFailure;
+  // After a failure, leave without the exit handlers: when closing a file failed (disk full), libhdf5 1.10
+  // keeps the half-closed file in its tables and its own atexit clean-up (H5_term_library) then crashes in
+  // H5F__close_cb, turning a clean exit 1 into a segmentation fault. Everything of ours is already cleaned up
+  // (the temporary was removed while the stack unwound); only the C streams need flushing.
+  std::fflush(stdout);
+  std::fflush(stderr);
+  std::_Exit(status);
 }

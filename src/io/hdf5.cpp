@@ -20,6 +20,28 @@ void ensure_quiet() {
   }
 }
 
+// A failed read or write of the file driver is described by HDF5 as several lines ("file write failed: time =
+// ...\n, filename = ..., errno = 27, error message = 'File too large', buf = 0x..., ..."); the user needs only
+// the system's reason. Every other description is kept, on one line.
+std::string one_line_system_error(std::string desc) {
+  const std::string key = "error message = '";
+  const std::size_t at = desc.find(key);
+  const std::size_t colon = desc.find(':');
+  if (at != std::string::npos && colon != std::string::npos && colon < at) {
+    const std::size_t start = at + key.size();
+    const std::size_t end = desc.find('\'', start);
+    if (end != std::string::npos) desc = desc.substr(0, colon) + ": " + desc.substr(start, end - start);
+  }
+  std::string out;
+  for (const char c : desc) {
+    const bool space = c == '\n' || c == '\r' || c == '\t' || c == ' ';
+    if (space && (out.empty() || out.back() == ' ')) continue;
+    out += space ? ' ' : c;
+  }
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  return out;
+}
+
 // The most specific description on HDF5's error stack (where the error was detected) and the API
 // function that failed; the stack is cleared afterwards so the next error starts fresh.
 std::string hdf5_error_detail() {
@@ -40,7 +62,7 @@ std::string hdf5_error_detail() {
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, walker, &collected);
   H5Eclear2(H5E_DEFAULT);
   if (collected.innermost.empty()) return {};
-  return collected.api_function + ": " + collected.innermost;
+  return collected.api_function + ": " + one_line_system_error(collected.innermost);
 }
 
 [[noreturn]] void fail(const std::string& what) {

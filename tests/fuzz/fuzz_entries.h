@@ -1,0 +1,266 @@
+#pragma once
+// The entry points shared by the fuzz targets (tests/fuzz/fuzz_*.cpp, clang + libFuzzer, ROADBRDF_FUZZ) and by
+// the regression test of the normal build (tests/io/test_fuzz_regressions.cpp), so that a crash file found by
+// the fuzzer is replayed through exactly the same calls.
+//
+// Contract of every entry: feed `data` to one importer and return Outcome::parsed or Outcome::rejected (the
+// importer threw its documented error type: FormatError for the r-table readers, SceneError for scenes).
+// Any other exception escapes; the fuzz targets turn it into abort() (an undocumented exception type is a
+// bug: the CLI would report it as an internal failure, exit 1, instead of bad input, exit 2), the regression
+// test into a failed check. Parsed results are checked for the invariants the headers promise (sizes, finite
+// grids, r >= 0 or NaN); a violation throws InvariantBroken.
+#include <hdf5.h>
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <unistd.h>
+
+#include "io/measured_table.h"
+#include "io/rtable_formats.h"
+#include "io/rtable_h5.h"
+#include "io/scene.h"
+#include "io/scene_spectral.h"
+
+namespace rbfuzz {
+
+enum class Outcome { parsed, rejected };
+
+// A parsed result that breaks its documented contract.
+struct InvariantBroken : std::logic_error {
+  using std::logic_error::logic_error;
+};
+
+inline void require(bool ok, const char* what) {
+  if (!ok) throw InvariantBroken(what);
+}
+
+// What every reader promises about a MeasuredTable it returns (io/measured_table.h, io/rtable_formats.h).
+inline void check_table(const rb::MeasuredTable& t) {
+  require(!t.tan_gamma.empty() && !t.beta_deg.empty(), "empty grid");
+  require(t.r.size() == t.n_tan() * t.n_beta(), "r size != n_tan * n_beta");
+  for (std::size_t i = 0; i < t.n_tan(); ++i) {
+    require(std::isfinite(t.tan_gamma[i]) && t.tan_gamma[i] >= 0.0, "tan gamma not finite >= 0");
+    if (i > 0) require(t.tan_gamma[i] > t.tan_gamma[i - 1], "tan gamma not increasing");
+  }
+  for (std::size_t j = 0; j < t.n_beta(); ++j) {
+    require(std::isfinite(t.beta_deg[j]) && t.beta_deg[j] >= 0.0 && t.beta_deg[j] <= 180.0, "beta outside [0, 180]");
+    if (j > 0) require(t.beta_deg[j] > t.beta_deg[j - 1], "beta not increasing");
+  }
+  for (const double r : t.r) require(std::isnan(r) || (std::isfinite(r) && r >= 0.0), "r not NaN and not finite >= 0");
+  require(t.observation_angle_deg > 0.0 && t.observation_angle_deg < 90.0, "observation angle outside (0, 90)");
+}
+
+inline std::string_view as_text(const std::uint8_t* data, std::size_t size) {
+  return {reinterpret_cast<const char*>(data), size};
+}
+
+// ---- scene ----
+// parse_scene, then what the CLI does next with a scene before any computation: the model and the light source.
+inline Outcome fuzz_scene(const std::uint8_t* data, std::size_t size) {
+  try {
+    const rb::Scene scene = rb::parse_scene(std::string(as_text(data, size)), "fuzz.json");
+    const auto model = rb::make_model(scene);
+    require(model != nullptr, "no model");
+    (void)rb::scene_light_source(scene.source, "fuzz.json");
+    require(std::isfinite(scene.surface.s) && scene.surface.s > 0.0, "surface.s not finite > 0");
+    require(std::isfinite(scene.surface.alpha_v), "alpha_v not finite");
+    if (scene.rtable)
+      for (const double a : scene.rtable->observation_angles_deg)
+        require(a > 0.0 && a < 90.0, "observation angle outside (0, 90)");
+    return Outcome::parsed;
+  } catch (const rb::SceneError&) {
+    return Outcome::rejected;
+  }
+}
+
+// ---- text r-tables: every reader in both grid modes ----
+inline Outcome fuzz_rtable_csv(const std::uint8_t* data, std::size_t size) {
+  Outcome o = Outcome::rejected;
+  for (const auto grid : {rb::GridRequirement::standard, rb::GridRequirement::any}) {
+    try {
+      check_table(rb::parse_rtable_csv(as_text(data, size), "fuzz.csv", grid));
+      o = Outcome::parsed;
+    } catch (const rb::FormatError&) {
+    }
+  }
+  return o;
+}
+
+inline Outcome fuzz_rtable_cie(const std::uint8_t* data, std::size_t size) {
+  try {
+    check_table(rb::parse_cie_text(as_text(data, size), "fuzz.txt"));
+    return Outcome::parsed;
+  } catch (const rb::FormatError&) {
+    return Outcome::rejected;
+  }
+}
+
+inline Outcome fuzz_rtable_rtb(const std::uint8_t* data, std::size_t size) {
+  Outcome o = Outcome::rejected;
+  for (const auto grid : {rb::GridRequirement::standard, rb::GridRequirement::any}) {
+    try {
+      const rb::RtbTable t = rb::parse_rtb(as_text(data, size), "fuzz.rtb", grid);
+      check_table(t.table);
+      require(std::isfinite(t.q0) && t.q0 >= 0.0, "q0 not finite >= 0");
+      o = Outcome::parsed;
+    } catch (const rb::FormatError&) {
+    }
+  }
+  return o;
+}
+
+// ---- our HDF5 r-table (structured) ----
+//
+// The HDF5 library (1.10) is not hardened against hostile files: mutating raw file bytes crashes inside
+// libhdf5 (see docs/fuzzing.md), which says nothing about our code and drowns everything else. So the input
+// bytes do not hold an HDF5 file; they describe one in our layout, which the entry writes with the C API and
+// hands to read_rtable_h5. What varies is what our reader must check: which of the five datasets exist (or
+// are groups instead), their element type, rank, shape and values (including NaN, infinities, negative,
+// non-monotone and huge values), and the requested observation angle.
+//
+// Byte layout (reading past the end gives zeros):
+//   byte 0              requested angle: 0 = NaN (the default), 1..255 = value (b - 1) * 0.5 deg
+//   per dataset (r, observation_angle_deg, tan_gamma, beta_deg, tabulated), in that order:
+//     kind byte         k % 8 == 0: absent; == 1: a group of that name; else a dataset of element type
+//                       (k / 8) % 5 -> float64, float32, int32, uint8, fixed-length string
+//     rank byte         % 4 (0 = scalar)
+//     one byte per dim  % 8 (so the element count stays <= 343)
+//     one byte per element: v < 224 -> v * 0.25; else a special value (0, -0, NaN, +-inf, -1, 90, 180, 1e6,
+//                       1e300, -1e300, 1e-300, DBL_MAX, 0.999, 89.999, 1e6 + 1)
+class ByteReader {
+ public:
+  ByteReader(const std::uint8_t* data, std::size_t size) : data_(data), size_(size) {}
+  std::uint8_t byte() { return pos_ < size_ ? data_[pos_++] : 0; }
+
+ private:
+  const std::uint8_t* data_;
+  std::size_t size_;
+  std::size_t pos_ = 0;
+};
+
+inline double element_value(std::uint8_t v) {
+  static const double specials[] = {0.0,    -0.0,    NAN,     INFINITY, -INFINITY, -1.0,
+                                    90.0,   180.0,   1e6,     1e300,    -1e300,    1e-300,
+                                    1.7976931348623157e308, 0.999, 89.999, 1e6 + 1};
+  if (v < 224) return v * 0.25;
+  return specials[(v - 224) % (sizeof specials / sizeof specials[0])];
+}
+
+// A temporary file name unique to this process; removed by the caller.
+inline std::filesystem::path fuzz_h5_path() {
+  const std::filesystem::path dir = std::filesystem::exists("/dev/shm") ? std::filesystem::path("/dev/shm")
+                                                                        : std::filesystem::temp_directory_path();
+  return dir / ("roadbrdf-fuzz-" + std::to_string(static_cast<long>(::getpid())) + ".h5");
+}
+
+struct RemoveOnExit {
+  std::filesystem::path path;
+  ~RemoveOnExit() {
+    std::error_code ec;
+    std::filesystem::remove(path, ec);
+  }
+};
+
+// Writes the file the bytes describe; returns false if the C API refused (then the input is uninteresting).
+inline bool write_described_h5(ByteReader& in, const std::filesystem::path& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (file < 0) return false;
+  bool ok = H5Gclose(H5Gcreate2(file, "/rtable", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)) >= 0;
+  const char* names[] = {"/rtable/r", "/rtable/observation_angle_deg", "/rtable/tan_gamma", "/rtable/beta_deg",
+                         "/rtable/tabulated"};
+  for (const char* name : names) {
+    const std::uint8_t kind = in.byte();
+    if (kind % 8 == 0) continue;
+    if (kind % 8 == 1) {
+      ok = ok && H5Gclose(H5Gcreate2(file, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)) >= 0;
+      continue;
+    }
+    const int type_index = (kind / 8) % 5;
+    const int rank = in.byte() % 4;
+    hsize_t dims[3] = {1, 1, 1};
+    hsize_t count = 1;
+    for (int d = 0; d < rank; ++d) {
+      dims[d] = in.byte() % 8;
+      count *= dims[d];
+    }
+    std::vector<double> values(count);
+    for (double& v : values) v = element_value(in.byte());
+    const hid_t space = rank == 0 ? H5Screate(H5S_SCALAR) : H5Screate_simple(rank, dims, nullptr);
+    hid_t file_type = -1, mem_type = -1;
+    std::vector<char> strings;
+    switch (type_index) {
+      case 0: file_type = H5Tcopy(H5T_IEEE_F64LE); mem_type = H5Tcopy(H5T_NATIVE_DOUBLE); break;
+      case 1: file_type = H5Tcopy(H5T_IEEE_F32LE); mem_type = H5Tcopy(H5T_NATIVE_DOUBLE); break;
+      case 2: file_type = H5Tcopy(H5T_STD_I32LE); mem_type = H5Tcopy(H5T_NATIVE_DOUBLE); break;
+      case 3: file_type = H5Tcopy(H5T_STD_U8LE); mem_type = H5Tcopy(H5T_NATIVE_DOUBLE); break;
+      default:
+        file_type = H5Tcopy(H5T_C_S1);
+        H5Tset_size(file_type, 8);
+        mem_type = H5Tcopy(file_type);
+        strings.assign(count * 8, 'x');
+        break;
+    }
+    const hid_t dset = H5Dcreate2(file, name, file_type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    if (dset >= 0 && count > 0) {
+      // Conversions of out-of-range values (NaN to int, 1e300 to float) are HDF5's business; it may refuse.
+      const void* buf = type_index == 4 ? static_cast<const void*>(strings.data()) : values.data();
+      (void)H5Dwrite(dset, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf);
+    }
+    ok = ok && dset >= 0;
+    if (dset >= 0) H5Dclose(dset);
+    H5Tclose(mem_type);
+    H5Tclose(file_type);
+    H5Sclose(space);
+  }
+  ok = H5Fclose(file) >= 0 && ok;
+  H5Eclear2(H5E_DEFAULT);
+  return ok;
+}
+
+inline Outcome fuzz_rtable_h5(const std::uint8_t* data, std::size_t size) {
+  ByteReader in(data, size);
+  const std::uint8_t angle_byte = in.byte();
+  const double angle = angle_byte == 0 ? NAN : (angle_byte - 1) * 0.5;
+  const std::filesystem::path path = fuzz_h5_path();
+  const RemoveOnExit remove{path};
+  if (!write_described_h5(in, path)) return Outcome::rejected;
+  for (const bool keep_all : {false, true}) {
+    try {
+      check_table(rb::read_rtable_h5(path, angle, keep_all));
+    } catch (const rb::FormatError&) {
+      return Outcome::rejected;
+    }
+  }
+  return Outcome::parsed;
+}
+
+// The raw variant (bytes = the HDF5 file): only for the experiment described in docs/fuzzing.md, not in CI.
+inline Outcome fuzz_rtable_h5_raw(const std::uint8_t* data, std::size_t size) {
+  const std::filesystem::path path = fuzz_h5_path();
+  const RemoveOnExit remove{path};
+  {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f) return Outcome::rejected;
+    std::fwrite(data, 1, size, f);
+    std::fclose(f);
+  }
+  Outcome o = Outcome::rejected;
+  try {
+    check_table(rb::read_rtable_h5(path));
+    o = Outcome::parsed;
+  } catch (const rb::FormatError&) {
+  }
+  return o;
+}
+
+}  // namespace rbfuzz
