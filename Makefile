@@ -28,8 +28,10 @@ tables: build
 bench: build
 	scripts/bench.sh $(BUILD)
 
+# The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer (halt on the first error). -O1 and line
+# tables only (-g1): the build is the cost here (CI budget), and a stack trace needs no more.
 sanitize:
-	$(MAKE) test BUILD=build-sanitize CMAKE_FLAGS="-DROADBRDF_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo"
+	$(MAKE) test BUILD=build-sanitize CMAKE_FLAGS="-DROADBRDF_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO='-O1 -g1' -DCMAKE_C_FLAGS_RELWITHDEBINFO='-O1 -g1'"
 
 clean:
-	rm -rf $(BUILD) build-sanitize
+	rm -rf $(BUILD) build-sanitize build-fuzz

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -20,6 +21,13 @@ inline rb::Vec3 random_upper_direction(std::mt19937_64& rng) {
   const double z = u(rng), phi = 2.0 * 3.14159265358979323846 * u(rng);
   const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
   return {r * std::cos(phi), r * std::sin(phi), z};
+}
+
+// True in the sanitizer build (make sanitize sets ROADBRDF_SANITIZER_BUILD for every test): a test whose cost
+// is sheer size may use a reduced size there; it must still run.
+inline bool sanitizer_build() {
+  const char* v = std::getenv("ROADBRDF_SANITIZER_BUILD");
+  return v != nullptr && v[0] != '\0' && v[0] != '0';
 }
 
 inline std::filesystem::path temp_dir(const std::string& name) {
