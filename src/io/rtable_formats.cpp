@@ -584,6 +584,12 @@ RtbTable parse_rtb(std::string_view text, const std::string& source_name, GridRe
   }
   const std::size_t nt = t.n_tan();
   const std::size_t nb = t.n_beta();
+  // Each count is capped, but their product could still ask for 10^10 cells (80 GB) before the first value is
+  // read; a file that claims more cells than any r-table has is rejected here, as a format error.
+  constexpr std::size_t kMaxCells = 10'000'000;
+  if (nt * nb > kMaxCells)
+    rd.fail(eof_line(lines), 1,
+            fmt::format("expected at most {} r values in total, but the grid is {} x {}", kMaxCells, nt, nb));
   t.r.assign(nt * nb, kNaN);
   // The file lists r with tan(gamma) varying fastest; memory is row-major in tan(gamma).
   for (std::size_t j = 0; j < nb; ++j) {
