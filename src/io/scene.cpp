@@ -191,7 +191,8 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
+    // parse_error, and out_of_range for a number beyond double ("1e400"): both are malformed input.
     throw SceneError(origin + ": malformed JSON: " + e.what());
   }
   valijson::Validator validator;
