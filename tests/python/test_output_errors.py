@@ -86,13 +86,26 @@ for name in COMMANDS:
         os.remove(out)
 
 # (a) an unwritable directory. root may write anywhere, so as root the command runs as user nobody.
+# (nobody must be able to reach the binary: a checkout under /root is not, and then (a) is skipped as root.)
+def nobody_can_run():
+    try:
+        return subprocess.run([binary, "--version"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                              preexec_fn=as_nobody).returncode == 0
+    except OSError:
+        return False
+
+
 locked = os.path.join(work, "locked")
 os.mkdir(locked, 0o555)
 os.chmod(locked, 0o555)
-for name in COMMANDS:
-    out = os.path.join(locked, "out.h5")
-    status, err = run(name, out, as_nobody if os.geteuid() == 0 else None)
-    check_clean_failure(f"{name} into an unwritable directory", status, err, out, 2)
+if os.geteuid() != 0 or nobody_can_run():
+    for name in COMMANDS:
+        out = os.path.join(locked, "out.h5")
+        status, err = run(name, out, as_nobody if os.geteuid() == 0 else None)
+        check_clean_failure(f"{name} into an unwritable directory", status, err, out, 2)
+else:
+    skipped += 1
+    print("skipped: an unwritable directory (root, and user nobody cannot run the binary from here)")
 
 # (b) a directory that does not exist.
 for name in COMMANDS:
