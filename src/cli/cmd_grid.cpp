@@ -81,10 +81,13 @@ Action add_grid_command(CLI::App& app) {
       if (!(opt->theta_step > 0) && !given("theta_step_deg")) scene.brdf->theta_step_deg = 2.0;
       if (!(opt->phi_step > 0) && !given("phi_step_deg")) scene.brdf->phi_step_deg = 2.0;
       // A 4D grid takes long: it is built in OUTPUT.partial plane by plane and can be resumed.
-      const Grid4DJobReport r =
-          run_grid4d_job(scene, opt->output, opt->deflate, make_progress(opt->quiet),
-                         make_checkpoint_request(opt->resume, opt->restart,
-                                                 run_fingerprint("grid4d", scene.source, fingerprint_settings(scene, true, opt->deflate))));
+      Grid4DJobReport r;
+      write_output(opt->output, [&] {
+        r = run_grid4d_job(scene, opt->output, opt->deflate, make_progress(opt->quiet),
+                           make_checkpoint_request(opt->resume, opt->restart,
+                                                   run_fingerprint("grid4d", scene.source,
+                                                                   fingerprint_settings(scene, true, opt->deflate))));
+      });
       if (r.planes_resumed > 0)
         fmt::print(stderr, "roadbrdf: resumed {} of {} theta_i planes from the checkpoint\n", r.planes_resumed, r.n_theta);
       const double mb = 1e-6 * static_cast<double>(r.stored_bytes);
@@ -120,9 +123,11 @@ Action add_grid_command(CLI::App& app) {
     const auto t1 = std::chrono::steady_clock::now();
     Provenance prov{job.effects, scene.tolerance, job.threads, std::chrono::duration<double>(t1 - t0).count()};
     record_plan(job.plan, prov);
-    write_result_file(opt->output, scene, *job.model, job.rtables, &*job.brdf, prov, [&](const h5::Group& root) {
-      if (wants_spectral_rtable(scene)) write_spectral_rtables(root, scene, job.rtables);
-      if (wants_spectral_brdf(scene)) write_spectral_brdf(root, scene);
+    write_output(opt->output, [&] {
+      write_result_file(opt->output, scene, *job.model, job.rtables, &*job.brdf, prov, [&](const h5::Group& root) {
+        if (wants_spectral_rtable(scene)) write_spectral_rtables(root, scene, job.rtables);
+        if (wants_spectral_brdf(scene)) write_spectral_brdf(root, scene);
+      });
     });
     const double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     const double cells = static_cast<double>(job.brdf->axes.cells());
