@@ -145,9 +145,9 @@ Grid4DJobReport run_grid4d_job(const Scene& scene_in, const std::string& path, i
     job.threads = scene.threads > 0 ? scene.threads : omp_get_max_threads();
     omp_set_num_threads(job.threads);
     job.effects = nlohmann::json::parse(cp->state().read_string_attribute("effects")).get<std::vector<std::string>>();
-    // The grid takes rho_surf from the table that run_job builds for a volume term of anisotropic slopes: rebuild
-    // it (deterministic), so that a resumed grid equals an uninterrupted one bit for bit.
-    if (!job.model->slopes().is_isotropic() && scene.surface.alpha_v > 0)
+    // The grid (and the plan) take rho_surf from the table that run_job builds: rebuild it under the same condition
+    // (it is deterministic), so that a resumed grid equals an uninterrupted one bit for bit.
+    if (job.model->slopes().is_isotropic() || scene.surface.alpha_v > 0)
       job.rho_surf = RhoSurfTable(*job.model, scene.tolerance);
   } else {
     job = run_job(scene, progress, JobCheckpoint{nullptr, checkpoint.stop});
@@ -169,13 +169,12 @@ Grid4DJobReport run_grid4d_job(const Scene& scene_in, const std::string& path, i
   effects.push_back("brdf4d");
   Provenance prov{effects, scene.tolerance, job.threads, 0.0};
   {
-    // The plan of the scene as run here (run_job planned it without its grid): the 4D grid is this job's. A
-    // resumed run kept its r-tables but not the rho_surf table behind them: the planner then goes without it.
+    // The plan of the scene as run here (run_job planned it without its grid): the 4D grid is this job's.
     PlanOptions plan_options;
     plan_options.pilot_always = false;
     plan_options.force_4d = true;
     plan_options.threads = job.threads;
-    const bool have_rho = !rtables_kept && (job.model->slopes().is_isotropic() || scene.surface.alpha_v > 0);
+    const bool have_rho = job.model->slopes().is_isotropic() || scene.surface.alpha_v > 0;
     Scene planned = scene_in;
     planned.brdf = request;
     record_plan(plan_effects(planned, plan_options, have_rho ? &job.rho_surf : nullptr), prov);

@@ -38,6 +38,11 @@ def check(condition, what):
         print("FAIL:", what)
 
 
+def as_bytes(v):
+    """Numbers by their bytes, so that NaN (a bound that is not applicable) equals NaN."""
+    return np.asarray(v).tobytes() if isinstance(v, (np.ndarray, np.generic, float)) else v
+
+
 def contents(path):
     """{object path: (kind, dtype, shape, raw bytes)} and {(object path, attribute): value} of an HDF5 file."""
     objects, attributes = {}, {}
@@ -53,11 +58,11 @@ def contents(path):
         for a, v in obj.attrs.items():
             if a in ("DIMENSION_LIST", "REFERENCE_LIST"):  # object references: file offsets, not values
                 continue
-            attributes[(key, a)] = v.tobytes() if isinstance(v, np.ndarray) else v
+            attributes[(key, a)] = as_bytes(v)
 
     with h5py.File(path, "r") as f:
         for a, v in f.attrs.items():
-            attributes[("/", a)] = v
+            attributes[("/", a)] = as_bytes(v)
         f.visititems(visit)
     return objects, attributes
 
