@@ -30,7 +30,7 @@ if(ROADBRDF_FUZZ)
     message(FATAL_ERROR "ROADBRDF_FUZZ needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14)")
   endif()
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-                      -fno-omit-frame-pointer -g)
+                      -fno-omit-frame-pointer -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -146,10 +146,16 @@ endif()
 file(GLOB_RECURSE CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 set(CLI_LIBS ${ROADBRDF_LIBS})
 list(REMOVE_ITEM CLI_LIBS rb_fit)
-add_executable(roadbrdf ${CLI_SOURCES})
+# Only cmd_fit.cpp differs between the two (ROADBRDF_HAVE_FIT): the other CLI sources, the costliest files to
+# compile (CLI11 and nlohmann-json templates), are compiled once for both.
+set(CLI_FIT_SOURCE ${CMAKE_SOURCE_DIR}/src/cli/cmd_fit.cpp)
+list(REMOVE_ITEM CLI_SOURCES ${CLI_FIT_SOURCE})
+add_library(rb_cli_objects OBJECT ${CLI_SOURCES})
+target_link_libraries(rb_cli_objects PUBLIC ${CLI_LIBS} CLI11::CLI11 fmt::fmt)
+add_executable(roadbrdf ${CLI_FIT_SOURCE} $<TARGET_OBJECTS:rb_cli_objects>)
 target_link_libraries(roadbrdf PRIVATE ${CLI_LIBS} CLI11::CLI11 fmt::fmt)
 if(TARGET rb_fit)
-  add_executable(roadbrdf-fit ${CLI_SOURCES})
+  add_executable(roadbrdf-fit ${CLI_FIT_SOURCE} $<TARGET_OBJECTS:rb_cli_objects>)
   target_link_libraries(roadbrdf-fit PRIVATE ${ROADBRDF_LIBS} CLI11::CLI11 fmt::fmt)
   target_compile_definitions(roadbrdf-fit PRIVATE ROADBRDF_HAVE_FIT=1)
   add_dependencies(roadbrdf roadbrdf-fit)
@@ -166,6 +172,18 @@ if(HEIGHTFIELD_SOURCES AND FFTW3_FOUND)
     target_link_libraries(heightfield-trace PRIVATE rb_heightfield rb_scatter CLI11::CLI11 fmt::fmt)
   endif()
   list(APPEND ROADBRDF_LIBS rb_heightfield)
+endif()
+
+# Compile time (CI budget): the command line, the scene parser and the tests of the I/O, CLI, plan and fit layers
+# spend their compile time in CLI11, nlohmann-json and valijson templates and none of their run time in
+# arithmetic; they are optimised less (-O1; -O0 under the sanitizers), which halves their compile time and costs
+# nothing measurable at run time. The numerical layers keep -O3.
+file(GLOB _light_sources CONFIGURE_DEPENDS src/cli/*.cpp src/io/scene*.cpp tests/io/test_*.cpp tests/cli/test_*.cpp
+     tests/plan/test_*.cpp tests/fit/test_*.cpp)
+if(ROADBRDF_SANITIZE)
+  set_source_files_properties(${_light_sources} PROPERTIES COMPILE_OPTIONS "-O0")
+elseif(CMAKE_BUILD_TYPE STREQUAL "Release")
+  set_source_files_properties(${_light_sources} PROPERTIES COMPILE_OPTIONS "-O1")
 endif()
 
 # Tests: every tests/**/test_*.cpp is its own executable and its own ctest entry.
