@@ -108,6 +108,62 @@ with tempfile.TemporaryDirectory() as tmp:
                 add("random walk " + name, "paths/s", vals, ">= 5e6 paths/s (2 threads)" if "TwoThreads" in name else "",
                     "build/bench_random_walk")
 
+# Thread speed-up with 1 and 2 threads in alternation (bench/bench_grid_scaling.cpp): drifts of the virtual
+# machine's clock fall on both alike, unlike the micro-benchmark above, which runs all 1-thread repetitions first.
+scaling = os.path.join(build, "bench_grid_scaling")
+if os.path.exists(scaling):
+    data = json.loads(subprocess.run([scaling, "5" if quick else "9", "9"], capture_output=True, text=True).stdout)
+    add("dense grid 180 x 180 x 181, 1 and 2 threads alternated: 1 thread", "cells/s",
+        [data["cells"] / t for t in data["seconds_1"]], "", "build/bench_grid_scaling 9 9")
+    add("dense grid 180 x 180 x 181, 1 and 2 threads alternated: 2 threads", "cells/s",
+        [data["cells"] / t for t in data["seconds_2"]], ">= 1e8 cells/s", "")
+    add("  speed-up 2 threads / 1 thread (each round: median of 9 grids per thread count)", "x", data["speedup"],
+        ">= 1.9x", "")
+
+with tempfile.TemporaryDirectory(dir=".") as tmp4:
+    # 4D grid of an anisotropic surface (issue 4, item 3), first order, 2 threads, written with compression.
+    scene4 = os.path.join(tmp4, "aniso.json")
+    json.dump({"surface": {"n": 1.5, "alpha_v": 0.3,
+                           "slopes": {"type": "anisotropic_gaussian", "s_x": 0.7, "s_y": 2.0, "orientation_deg": 20}},
+               "outputs": {"brdf": {"theta_step_deg": 2, "phi_step_deg": 2}}}, open(scene4, "w"))
+    for step, runs in ((2, 3), (1, 0 if quick else 1)):
+        walls, rates, mbs, sizes, rss = [], [], [], [], []
+        for _ in range(runs):
+            out4 = os.path.join(tmp4, "g4.h5")
+            wall, peak, text = run([roadbrdf, "grid", scene4, "-o", out4, "--threads", "2", "--quiet",
+                                    "--theta-step", str(step), "--phi-step", str(step)])
+            walls.append(wall)
+            rss.append(peak)
+            sizes.append(os.path.getsize(out4) / 1e6)
+            m = re.search(r"= (\d+) cells", text)
+            cells = float(m.group(1)) if m else float("nan")
+            rates.append(cells / wall)
+            mbs.append(sizes[-1] / wall)
+            os.remove(out4)
+        if runs:
+            target = "<= 3 s" if step == 2 else "<= 60 s"
+            cmd = "build/roadbrdf grid aniso.json -o g4.h5 --threads 2 --theta-step %d --phi-step %d" % (step, step)
+            add("4D grid %d deg, anisotropic Gaussian, alpha_v > 0, first order, 2 threads, end to end" % step, "s",
+                walls, target, cmd)
+            add("  cells/s (all cells over the whole run)", "cells/s", rates, "", "")
+            add("  MB/s written (file size over the whole run)", "MB/s", mbs, "", "")
+            add("  file size (deflate 1, fast mode)", "MB", sizes, "", "")
+            add("  peak RSS", "MiB", rss, "<= 1024 MiB", "")
+
+    # Second-order r-table to 1 % of each cell (issue 3) and the fits of R3 (issue 5), 2 threads.
+    scene2 = os.path.join(tmp4, "so.json")
+    json.dump({"surface": {"n": 1.5, "s": 1.0, "alpha_v": 0.25},
+               "accuracy": {"second_order": {"enabled": True, "relative": 0.01}}}, open(scene2, "w"))
+    walls = [run([roadbrdf, "rtable", scene2, "--quiet", "--threads", "2", "-o", os.path.join(tmp4, "so%d.h5" % k)])[0]
+             for k in range(3)]
+    add("r-table with second order to 1 % of each cell, s = 1, n = 1.5, 2 threads", "s", walls, "",
+        "build/roadbrdf rtable so.json --second-order -o so.h5")
+    r3 = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "shared", "data", "rtables", "R3.csv")
+    if os.path.exists(r3):
+        for model in ("gaussian", "two_gaussians"):
+            walls = [run([roadbrdf, "fit", r3, "--model", model, "--threads", "2", "--quiet"])[0] for _ in range(3)]
+            add("fit of R3, %s, 2 threads" % model, "s", walls, "", "build/roadbrdf fit R3.csv --model %s" % model)
+
 commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
 load = os.getloadavg()
 lines = ["# Benchmark results", "",

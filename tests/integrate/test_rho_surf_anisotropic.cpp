@@ -4,6 +4,8 @@
 // moderate and strong (s_x / s_y = 10) anisotropy, rotated texture axes and a tighter tolerance.
 #include <doctest/doctest.h>
 
+#include "test_support.h"
+
 #include <cmath>
 #include <memory>
 #include <random>
@@ -90,7 +92,8 @@ TEST_CASE("The anisotropic rho_surf cache meets its tolerance (s_x = 0.7, s_y = 
 
 TEST_CASE("The anisotropic rho_surf cache meets its tolerance for s_x / s_y = 10, rotated by 35 deg") {
   const EmbrechtsModel m = anisotropic_model(3.0, 0.3, 35.0);
-  const double tol = 1e-6;
+  // Under the sanitizers (10x slower) the same check at a looser tolerance: a table with fewer panels.
+  const double tol = rbtest::sanitizer_build() ? 1e-5 : 1e-6;
   const RhoSurfTable table(m, tol);
   INFO("azimuths " << table.azimuth_count() << ", evaluations " << table.evaluations() << ", azimuth error "
                    << table.azimuth_error());
