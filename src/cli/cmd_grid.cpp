@@ -36,7 +36,7 @@ struct GridOptions {
 nlohmann::json fingerprint_settings(const Scene& scene, bool four_d, int deflate = 0) {
   nlohmann::json j = {{"theta_step_deg", scene.brdf->theta_step_deg},
                       {"phi_step_deg", scene.brdf->phi_step_deg},
-                      {"observation_angles_deg", job_rtable_angles(scene)},
+                      {"observation_angles_deg", planned_observation_angles(scene)},
                       {"tolerance", scene.tolerance},
                       {"seed", scene.seed},
                       {"grid", four_d ? "4d" : "3d"}};

@@ -93,7 +93,7 @@ Action add_rtable_command(CLI::App& app) {
     const bool checkpointed = !opt->output.empty() && job_has_checkpoint_units(scene);
     JobResult job;
     if (checkpointed) {
-      const nlohmann::json settings = {{"observation_angles_deg", job_rtable_angles(scene)},
+      const nlohmann::json settings = {{"observation_angles_deg", planned_observation_angles(scene)},
                                        {"tolerance", scene.tolerance},
                                        {"seed", scene.seed}};
       CheckpointedJobReport report;

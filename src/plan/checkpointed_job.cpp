@@ -19,7 +19,7 @@ JobResult run_checkpointed_job(const Scene& scene, const std::string& path, cons
   // The cell sets: one per r-table, and the 3D grid's second order when asked.
   std::vector<CheckpointSecondOrderStore::Table> tables;
   const long rtable_cells = static_cast<long>(kStandardTanCount * kStandardBetaCount);
-  const std::vector<double> angles = job_rtable_angles(scene);
+  const std::vector<double> angles = planned_observation_angles(scene);
   if (scene.second_order.enabled)
     for (size_t a = 0; a < angles.size(); ++a) tables.push_back({static_cast<int>(a), rtable_cells});
   if (scene.brdf && scene.second_order.enabled && scene.second_order.brdf)

@@ -126,8 +126,8 @@ std::string symmetry_description(const Scene& scene, bool grid_4d);
 // bound (null if NaN), bound_kind, user_choice}]}.
 nlohmann::json plan_to_json(const EffectPlan& plan);
 
-// The r-table observation angles of a scene: its outputs.rtable angles, sorted and unique, or {1} (every result
-// file carries a table; as plan/job.cpp).
+// The r-table observation angles of a scene, in the order of the job's tables (plan/job.h): its outputs.rtable
+// angles, sorted and unique, or {1} (every result file carries a table).
 std::vector<double> planned_observation_angles(const Scene& scene);
 
 // Puts the plan into a result file's provenance: plan_json and one SkippedEffect per effect that is off.

@@ -147,7 +147,7 @@ Grid4DJobReport run_grid4d_job(const Scene& scene_in, const std::string& path, i
     job.effects = nlohmann::json::parse(cp->state().read_string_attribute("effects")).get<std::vector<std::string>>();
     // The grid (and the plan) take rho_surf from the table that run_job builds: rebuild it under the same condition
     // (it is deterministic), so that a resumed grid equals an uninterrupted one bit for bit.
-    if (job.model->slopes().is_isotropic() || scene.surface.alpha_v > 0)
+    if (job_builds_rho_surf_table(scene, *job.model))
       job.rho_surf = RhoSurfTable(*job.model, scene.tolerance);
   } else {
     job = run_job(scene, progress, JobCheckpoint{nullptr, checkpoint.stop});
@@ -174,7 +174,7 @@ Grid4DJobReport run_grid4d_job(const Scene& scene_in, const std::string& path, i
     plan_options.pilot_always = false;
     plan_options.force_4d = true;
     plan_options.threads = job.threads;
-    const bool have_rho = job.model->slopes().is_isotropic() || scene.surface.alpha_v > 0;
+    const bool have_rho = job_builds_rho_surf_table(scene, *job.model);
     Scene planned = scene_in;
     planned.brdf = request;
     record_plan(plan_effects(planned, plan_options, have_rho ? &job.rho_surf : nullptr), prov);

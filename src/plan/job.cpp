@@ -40,11 +40,8 @@ void add_second_order_to_grid(const Scene& scene, JobResult& out, const SecondOr
 }
 }  // namespace
 
-std::vector<double> job_rtable_angles(const Scene& scene) {
-  std::vector<double> angles = scene.rtable ? scene.rtable->observation_angles_deg : std::vector<double>{1.0};
-  std::sort(angles.begin(), angles.end());
-  angles.erase(std::unique(angles.begin(), angles.end()), angles.end());
-  return angles;
+bool job_builds_rho_surf_table(const Scene& scene, const EmbrechtsModel& model) {
+  return (model.slopes().is_isotropic() || scene.surface.alpha_v > 0) && !scene_has_spectral_index(scene);
 }
 
 JobResult run_job(const Scene& scene, const ProgressFn& progress, const JobCheckpoint& checkpoint) {
@@ -65,7 +62,8 @@ JobResult run_job(const Scene& scene, const ProgressFn& progress, const JobCheck
   // rho_surf only enters the volume term. The 2D table of anisotropic slopes costs tens of seconds: skip it when
   // there is no volume term (the dense grid, which reads rho_surf regardless, is refused for them).
   // A spectral n or k builds its own tables per wavelength (plan/spectral_job.h): the averaged index has no use.
-  if ((out.model->slopes().is_isotropic() || scene.surface.alpha_v > 0) && !scene_has_spectral_index(scene))
+  const bool have_rho = job_builds_rho_surf_table(scene, *out.model);
+  if (have_rho)
     out.rho_surf = RhoSurfTable(*out.model, scene.tolerance);
   out.rho_surf_seconds = seconds_since(t0);
   check_stop("after the rho_surf table");
@@ -75,7 +73,6 @@ JobResult run_job(const Scene& scene, const ProgressFn& progress, const JobCheck
     PlanOptions plan_options;
     plan_options.pilot_always = false;
     plan_options.threads = out.threads;
-    const bool have_rho = out.model->slopes().is_isotropic() || scene.surface.alpha_v > 0;
     out.plan = plan_effects(scene, plan_options, have_rho ? &out.rho_surf : nullptr);
   }
   const bool second_order = out.plan.enabled("second_order");
@@ -87,10 +84,8 @@ JobResult run_job(const Scene& scene, const ProgressFn& progress, const JobCheck
   {
     // Every result file carries the r-table (the product); at 1 deg when the scene asks only for grids.
     t0 = std::chrono::steady_clock::now();
-    std::vector<double> angles = scene.rtable ? scene.rtable->observation_angles_deg : std::vector<double>{1.0};
     // One table per distinct angle, in increasing order (the file's angle axis is a strictly increasing scale).
-    std::sort(angles.begin(), angles.end());
-    angles.erase(std::unique(angles.begin(), angles.end()), angles.end());
+    const std::vector<double> angles = planned_observation_angles(scene);
     if (scene_has_spectral_index(scene)) {  // n(lambda), k(lambda): the model per wavelength, then weighted
       if (progress) progress("rtable (spectral)", 0.0);
       out.spectral_rtables = compute_spectral_rtables(scene, angles, out.threads);

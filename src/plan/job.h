@@ -51,8 +51,11 @@ struct JobCheckpoint {
 // plan/effect_plan.h).
 JobResult run_job(const Scene& scene, const ProgressFn& progress = {}, const JobCheckpoint& checkpoint = {});
 
-// The observation angles of the job's r-tables, in the order of JobResult::rtables: the scene's, sorted and
-// without repeats; 1 deg when the scene asks for no r-table.
-std::vector<double> job_rtable_angles(const Scene& scene);
+// The observation angles of the job's r-tables, in the order of JobResult::rtables, are
+// planned_observation_angles(scene) (plan/effect_plan.h).
+
+// True when run_job builds the scene's rho_surf table (JobResult::rho_surf): the slopes are isotropic or there is
+// a volume term, and n and k are not spectra (those build one table per wavelength, plan/spectral_job.h).
+bool job_builds_rho_surf_table(const Scene& scene, const EmbrechtsModel& model);
 
 }  // namespace rb
