@@ -1,10 +1,12 @@
-// Thread speed-up of the dense isotropic grid (issue 2, item 10): 1 and 2 threads measured in alternation, so
-// that slow drifts of this virtual machine's clock (other tenants, boost) fall on both alike; each figure is the
-// median of `rounds` rounds of `per_round` grids. Prints one JSON object for bench/run_bench.py.
-//   bench_grid_scaling [rounds=7] [per_round=9]
+// Thread speed-up of the dense isotropic grid (issue 2, item 10). This virtual machine's speed drifts by up to 30 %
+// over fractions of a second (other tenants of the host; 1-thread grids take 46 ms in one state and 63 ms in the
+// other), so a ratio of two separately measured medians mostly measures the drift. Here every 1-thread grid is
+// paired with a 2-thread grid computed right next to it, in the order 1-2, 2-1, 1-2, ... so that neither count
+// always goes first, and the speed-up is the median of the per-pair ratios. Prints one JSON object for
+// bench/run_bench.py.
+//   bench_grid_scaling [pairs=101]
 #include <omp.h>
 
-#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <vector>
@@ -14,43 +16,50 @@
 #include "io/scene.h"
 
 namespace {
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
+void print_list(const char* name, const std::vector<double>& v, const char* format) {
+  std::printf("\"%s\": [", name);
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (i) std::printf(", ");
+    std::printf(format, v[i]);
+  }
+  std::printf("]");
 }
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int rounds = argc > 1 ? std::atoi(argv[1]) : 7;
-  const int per_round = argc > 2 ? std::atoi(argv[2]) : 9;
+  const int pairs = argc > 1 ? std::atoi(argv[1]) : 101;
   const rb::Scene scene = rb::default_scene();
   const rb::EmbrechtsModel model(scene.surface);
   const rb::RhoSurfTable table(model, 1e-6);
   const rb::AngularAxes axes = rb::uniform_isotropic_axes(0.5, 1.0);
+  auto seconds = [&](int threads) {
+    const double t0 = omp_get_wtime();
+    const rb::BrdfGrid g = rb::compute_brdf_grid(model, table, axes, threads);
+    const double t = omp_get_wtime() - t0;
+    if (g.rough.size() != axes.cells()) std::exit(1);
+    return t;
+  };
+  seconds(2);  // warm-up: the thread pool, the rho_surf table and the allocator
   std::vector<double> t1, t2, ratio;
-  for (int r = 0; r < rounds; ++r) {
-    double best[3] = {0, 0, 0};
-    for (int threads = 1; threads <= 2; ++threads) {
-      std::vector<double> ts;
-      for (int k = 0; k < per_round; ++k) {
-        const double t0 = omp_get_wtime();
-        rb::BrdfGrid g = rb::compute_brdf_grid(model, table, axes, threads);
-        ts.push_back(omp_get_wtime() - t0);
-        if (g.rough.size() != axes.cells()) return 1;
-      }
-      best[threads] = median(ts);
+  for (int k = 0; k < pairs; ++k) {
+    double a, b;
+    if (k % 2 == 0) {
+      a = seconds(1);
+      b = seconds(2);
+    } else {
+      b = seconds(2);
+      a = seconds(1);
     }
-    t1.push_back(best[1]);
-    t2.push_back(best[2]);
-    ratio.push_back(best[1] / best[2]);
+    t1.push_back(a);
+    t2.push_back(b);
+    ratio.push_back(a / b);
   }
-  const double cells = static_cast<double>(axes.cells());
-  std::printf("{\"cells\": %.0f, \"seconds_1\": [", cells);
-  for (size_t i = 0; i < t1.size(); ++i) std::printf("%s%.6f", i ? ", " : "", t1[i]);
-  std::printf("], \"seconds_2\": [");
-  for (size_t i = 0; i < t2.size(); ++i) std::printf("%s%.6f", i ? ", " : "", t2[i]);
-  std::printf("], \"speedup\": [");
-  for (size_t i = 0; i < ratio.size(); ++i) std::printf("%s%.4f", i ? ", " : "", ratio[i]);
-  std::printf("]}\n");
+  std::printf("{\"cells\": %.0f, ", static_cast<double>(axes.cells()));
+  print_list("seconds_1", t1, "%.6f");
+  std::printf(", ");
+  print_list("seconds_2", t2, "%.6f");
+  std::printf(", ");
+  print_list("speedup", ratio, "%.4f");
+  std::printf("}\n");
   return 0;
 }

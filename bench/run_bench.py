@@ -108,16 +108,20 @@ with tempfile.TemporaryDirectory() as tmp:
                 add("random walk " + name, "paths/s", vals, ">= 5e6 paths/s (2 threads)" if "TwoThreads" in name else "",
                     "build/bench_random_walk")
 
-# Thread speed-up with 1 and 2 threads in alternation (bench/bench_grid_scaling.cpp): drifts of the virtual
-# machine's clock fall on both alike, unlike the micro-benchmark above, which runs all 1-thread repetitions first.
+# Thread speed-up (bench/bench_grid_scaling.cpp): each 1-thread grid is paired with a 2-thread grid computed next
+# to it (order alternating), and the speed-up is the median of the per-pair ratios; drifts of the virtual
+# machine's speed fall on both members of a pair alike, unlike the micro-benchmark above, which runs all 1-thread
+# repetitions first.
 scaling = os.path.join(build, "bench_grid_scaling")
 if os.path.exists(scaling):
-    data = json.loads(subprocess.run([scaling, "5" if quick else "9", "9"], capture_output=True, text=True).stdout)
-    add("dense grid 180 x 180 x 181, 1 and 2 threads alternated: 1 thread", "cells/s",
-        [data["cells"] / t for t in data["seconds_1"]], "", "build/bench_grid_scaling 9 9")
-    add("dense grid 180 x 180 x 181, 1 and 2 threads alternated: 2 threads", "cells/s",
+    npairs = 31 if quick else 201
+    data = json.loads(subprocess.run([scaling, str(npairs)], capture_output=True, text=True).stdout)
+    q = statistics.quantiles(data["speedup"], n=4)
+    add("dense grid 180 x 180 x 181, 1 and 2 threads in pairs: 1 thread", "cells/s",
+        [data["cells"] / t for t in data["seconds_1"]], "", "build/bench_grid_scaling %d" % npairs)
+    add("dense grid 180 x 180 x 181, 1 and 2 threads in pairs: 2 threads", "cells/s",
         [data["cells"] / t for t in data["seconds_2"]], ">= 1e8 cells/s", "")
-    add("  speed-up 2 threads / 1 thread (each round: median of 9 grids per thread count)", "x", data["speedup"],
+    add("  speed-up 2 threads / 1 thread, per pair (quartiles %.3f - %.3f)" % (q[0], q[2]), "x", data["speedup"],
         ">= 1.9x", "")
 
 with tempfile.TemporaryDirectory(dir=".") as tmp4:

@@ -112,7 +112,7 @@ BrdfGrid compute_brdf_grid(const EmbrechtsModel& model, const RhoSurfTable& rho_
   const bool fast = gaussian != nullptr && model.params().ior.k == 0.0;
 
   const int nthreads = threads > 0 ? threads : omp_get_max_threads();
-#pragma omp parallel for schedule(dynamic, 16) num_threads(nthreads)
+#pragma omp parallel for schedule(static) num_threads(nthreads)
   for (long row = 0; row < static_cast<long>(ni * no); ++row) {
     const size_t i = static_cast<size_t>(row) / no, o = static_cast<size_t>(row) % no;
     const double c1 = cos_exact(axes.theta_i_deg[i]), s1 = sin_exact(axes.theta_i_deg[i]);
