@@ -50,6 +50,68 @@ bool half_turn_symmetric_axis(const std::vector<double>& phi_deg) {
   return true;
 }
 
+// Which lobes (incidence azimuths phi_i) of a theta_i plane are computed and which are copies of others:
+//   half turn (every slope distribution, w(-gamma) = w(gamma)): q(phi_i + 180, phi_o) = q(phi_i, phi_o - 180);
+//   mirror (the anisotropic Gaussian about its texture axis, phi -> 2 phi0 - phi, which maps the phi axis onto
+//   itself when 2 phi0 is a multiple of the step): q(2 phi0 - phi_i, phi_o) = q(phi_i, 2 phi0 - phi_o).
+// With both, a quarter of the lobes (plus the ones on the mirror planes) is computed.
+struct LobeCopy {
+  size_t target, source;
+};
+struct LobeSymmetry {
+  std::vector<size_t> computed;
+  std::vector<LobeCopy> mirrored, half_turned;
+  size_t mirror_shift = 0;  // mirror(p) = (mirror_shift - p) mod n_phi
+  bool mirror_used = false;
+};
+
+LobeSymmetry lobe_symmetry(const EmbrechtsModel& model, const std::vector<double>& phi_deg) {
+  LobeSymmetry sym;
+  const size_t np = phi_deg.size();
+  const bool half_turn = half_turn_symmetric_axis(phi_deg);
+  if (half_turn) {
+    // Mirror planes: the anisotropic Gaussian (an isotropic one has them too, at phi0 = 0).
+    double phi0_deg = 0.0;
+    bool has_mirror = false;
+    if (const auto* a = dynamic_cast<const AnisotropicGaussianSlopes*>(&model.slopes())) {
+      phi0_deg = rad_to_deg(a->orientation());
+      has_mirror = true;
+    } else if (dynamic_cast<const GaussianSlopes*>(&model.slopes())) {
+      has_mirror = true;
+    }
+    const double steps = 2.0 * phi0_deg / (360.0 / np);
+    if (has_mirror && std::abs(steps - std::round(steps)) < 1e-9) {
+      const long m = static_cast<long>(std::round(steps)) % static_cast<long>(np);
+      sym.mirror_shift = static_cast<size_t>(m < 0 ? m + static_cast<long>(np) : m);
+      sym.mirror_used = true;
+    }
+  }
+  std::vector<char> assigned(np, 0);
+  for (size_t j = 0; j < np; ++j) {
+    if (assigned[j]) continue;
+    assigned[j] = 1;
+    sym.computed.push_back(j);
+    size_t mj = j;
+    if (sym.mirror_used) {
+      mj = (sym.mirror_shift + np - j) % np;
+      if (!assigned[mj]) {
+        assigned[mj] = 1;
+        sym.mirrored.push_back({mj, j});
+      }
+    }
+    if (half_turn) {
+      for (size_t from : {j, mj}) {
+        const size_t h = (from + np / 2) % np;
+        if (!assigned[h]) {
+          assigned[h] = 1;
+          sym.half_turned.push_back({h, from});
+        }
+      }
+    }
+  }
+  return sym;
+}
+
 // The parameters of the fast kernel: an (an)isotropic Gaussian, real index, a Smith-form combination that
 // eq. (4)'s K-weighted sum covers.
 struct FastGaussian {
@@ -223,8 +285,9 @@ Grid4DStats compute_brdf_grid4d(const EmbrechtsModel& model, const Axes4D& axes,
     au[p] = c0 * cx + s0 * sy;
     av[p] = -s0 * cx + c0 * sy;
   }
-  const bool half_turn = half_turn_symmetric_axis(axes.phi_deg);
-  const size_t nj = half_turn ? np / 2 : np;  // lobes computed; the others are rotated copies
+  const LobeSymmetry sym = lobe_symmetry(model, axes.phi_deg);
+  stats.lobes_computed = sym.computed.size();
+  stats.mirror_used = sym.mirror_used;
 
   const size_t plane = axes.plane_cells(), lobe = nt * np;
   std::vector<double> rough(plane), volume(plane), q(plane);
@@ -236,9 +299,10 @@ Grid4DStats compute_brdf_grid4d(const EmbrechtsModel& model, const Axes4D& axes,
     t0 = std::chrono::steady_clock::now();
     const double c1 = cos_exact(axes.theta_deg[i]), s1 = sin_exact(axes.theta_deg[i]);
     std::fill(spec.begin(), spec.end(), model.specular_albedo(c1));
+    const size_t nj = sym.computed.size();
 #pragma omp parallel for schedule(dynamic, 4) num_threads(nthreads)
     for (long row = 0; row < static_cast<long>(nj * nt); ++row) {
-      const size_t j = static_cast<size_t>(row) / nt, o = static_cast<size_t>(row) % nt;
+      const size_t j = sym.computed[static_cast<size_t>(row) / nt], o = static_cast<size_t>(row) % nt;
       const double c2 = cos_exact(axes.theta_deg[o]), s2 = sin_exact(axes.theta_deg[o]);
       const size_t off = j * lobe + o * np;
       const size_t di = i * np + j;
@@ -273,15 +337,17 @@ Grid4DStats compute_brdf_grid4d(const EmbrechtsModel& model, const Axes4D& axes,
         }
       }
     }
-    if (half_turn) {
-      // Central symmetry: q(phi_i + 180, phi_o + 180) = q(phi_i, phi_o) (rho_surf has the same symmetry).
-      const size_t h = np / 2;
+    // The other lobes are copies (lobe_symmetry): mirrored lobes first (their sources are computed ones), then
+    // the half turns (whose sources may be mirrored lobes).
+    for (const auto* copies : {&sym.mirrored, &sym.half_turned}) {
+      const bool mirror = copies == &sym.mirrored;
 #pragma omp parallel for schedule(static) num_threads(nthreads)
-      for (long row = 0; row < static_cast<long>(nj * nt); ++row) {
-        const size_t j = static_cast<size_t>(row) / nt, o = static_cast<size_t>(row) % nt;
-        const size_t src = j * lobe + o * np, dst = (j + h) * lobe + o * np;
+      for (long row = 0; row < static_cast<long>(copies->size() * nt); ++row) {
+        const LobeCopy& c = (*copies)[static_cast<size_t>(row) / nt];
+        const size_t o = static_cast<size_t>(row) % nt;
+        const size_t src = c.source * lobe + o * np, dst = c.target * lobe + o * np;
         for (size_t p = 0; p < np; ++p) {
-          const size_t ps = p < h ? p + h : p - h;
+          const size_t ps = mirror ? (sym.mirror_shift + np - p) % np : (p + np / 2) % np;
           rough[dst + p] = rough[src + ps];
           volume[dst + p] = volume[src + ps];
           q[dst + p] = q[src + ps];

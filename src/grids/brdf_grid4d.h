@@ -18,10 +18,11 @@
 //
 // Symmetry used: the central symmetry of every slope distribution (w(-gamma) = w(gamma)) makes the lobe of
 // phi_i + 180 the lobe of phi_i rotated by 180 deg in phi_o, and rho_surf(theta, phi + 180) = rho_surf(theta,
-// phi); the mirror planes of the anisotropic Gaussian (its texture axes) make rho_surf(theta, phi0 + a) =
-// rho_surf(theta, phi0 - a). Not used: reciprocity (the partner cell q(o, i) lies in another theta_i plane,
-// which streaming has already written), and the mirror planes for the lobes (they map the grid onto itself only
-// when 2 phi0 is a multiple of the step). rho_surf itself is analytic in phi once the quadrature places the kinks
+// phi); the mirror planes of the (an)isotropic Gaussian (its texture axes) make rho_surf(theta, phi0 + a) =
+// rho_surf(theta, phi0 - a) and the lobe of 2 phi0 - phi_i the lobe of phi_i mirrored in phi_o, used whenever
+// 2 phi0 is a multiple of the azimuth step (the mirror then maps the axis onto itself): a quarter of the lobes
+// is computed, the rest copied. Not used: reciprocity (the partner cell q(o, i) lies in another theta_i plane,
+// which streaming has already written; keeping all planes would break the memory bound). rho_surf itself is analytic in phi once the quadrature places the kinks
 // of min(C1, C2) exactly (integrate/rho_surf.h): the 4D job takes it from the r-tables' 2D RhoSurfTable when that
 // exists (volume term present), and integrates on the axes otherwise.
 #include <cstddef>
@@ -73,6 +74,8 @@ struct Grid4DStats {
   double rho_seconds = 0;      // rho_surf on the axes
   std::size_t rho_evaluations = 0;
   bool fast_kernel = false;    // the vectorised anisotropic-Gaussian kernel ran (real index, eq. (4) or C1 C2)
+  std::size_t lobes_computed = 0;  // lobes (phi_i) per plane computed; the others are symmetric copies
+  bool mirror_used = false;        // the texture mirror plane served (see the symmetry note above)
 };
 
 // Computes the grid plane by plane and calls sink(plane) from the calling thread after each theta_i plane (in

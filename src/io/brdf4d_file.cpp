@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <future>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <omp.h>
 #include <zlib.h>
+
+#include "io/chunk_codec.h"
 
 namespace rb {
 
@@ -20,15 +23,6 @@ struct Chunk {
   std::vector<unsigned char> bytes;
   std::uint32_t filter_mask = 0;
 };
-
-// HDF5's shuffle filter for 4-byte elements: all first bytes, then all second bytes, ...
-void shuffle4(const float* in, std::size_t n, unsigned char* out) {
-  const auto* b = reinterpret_cast<const unsigned char*>(in);
-  for (std::size_t k = 0; k < 4; ++k) {
-    unsigned char* o = out + k * n;
-    for (std::size_t e = 0; e < n; ++e) o[e] = b[4 * e + k];
-  }
-}
 
 // One zlib stream per thread, reset for every chunk: a fresh deflateInit2 per chunk allocates and frees ~400 kB,
 // which glibc serves with mmap/munmap, so that system time (page faults) exceeded the compression itself.
@@ -52,69 +46,51 @@ struct Deflater {
   }
 };
 
-// float32 conversion, shuffle and deflate of one chunk; false if a value is not finite.
+// float32 conversion, shuffle and deflate of one chunk; false if a value is not finite (or beyond float's range).
 bool encode(const double* data, std::size_t n, int level, Deflater& deflater, std::vector<float>& narrow,
             std::vector<unsigned char>& scratch, Chunk& out) {
   const std::size_t raw = n * sizeof(float);
-  narrow.resize(n);
-  bool finite = true;
-  for (std::size_t e = 0; e < n; ++e) {
-    narrow[e] = static_cast<float>(data[e]);
-    finite &= std::isfinite(data[e]);
-  }
   if (level <= 0) {  // chunked, unfiltered storage: the floats as they are (no shuffle)
+    narrow.resize(n);
+    bool finite = true;
+    for (std::size_t e = 0; e < n; ++e) {
+      narrow[e] = static_cast<float>(data[e]);
+      finite &= std::isfinite(narrow[e]);
+    }
     out.bytes.resize(raw);
     std::memcpy(out.bytes.data(), narrow.data(), raw);
     out.filter_mask = 0;
     return finite;
   }
   scratch.resize(raw);
-  shuffle4(narrow.data(), n, scratch.data());
-  // Level 1 ("fast"): of the four byte planes of the shuffled floats only the last (sign, exponent and the top
-  // mantissa bit) compresses well (to ~0.07 of its size on a 2-deg grid, with the run-length strategy); the three
-  // mantissa planes are close to random (0.92-0.98) and cost most of zlib's time. They go into stored blocks
-  // (a memcpy) unless a quarter of their bytes are zero (a term that vanishes, e.g. the volume term with
-  // alpha_v = 0), and the stream switches to RLE for the rest with deflateParams: one valid zlib stream, which
-  // HDF5's deflate filter decodes, for 0.77 instead of 0.75 of the size at ~5x the speed (measured with zlib on
-  // the shuffled planes: 750 vs 135 MB/s). Levels 2-9: zlib's default strategy on everything at that level.
-  const bool fast = level == 1;
-  // The fast mode starts every chunk stored (level 0, default strategy): deflateReset keeps the parameters of
-  // the previous chunk, so they are set again before any input.
-  z_stream* zp = deflater.start(fast ? 0 : level);
-  bool ok = zp != nullptr && (!fast || deflateParams(zp, 0, Z_DEFAULT_STRATEGY) == Z_OK);
-  z_stream& z = *(zp ? zp : &deflater.z);
-  out.bytes.resize(raw + raw / 8 + 1024);  // >= deflateBound for any level and strategy
-  if (ok) {
-    z.next_out = out.bytes.data();
-    z.avail_out = static_cast<uInt>(out.bytes.size());
-    if (fast) {
-      int current = 0;  // 0: stored, 1: RLE
-      for (std::size_t k = 0; k < 4 && ok; ++k) {
-        const unsigned char* plane = scratch.data() + k * n;
-        std::size_t zeros = 0;
-        if (k < 3)
-          for (std::size_t e = 0; e < n; ++e) zeros += plane[e] == 0;
-        const int want = (k == 3 || 4 * zeros > n) ? 1 : 0;
-        if (want != current) {
-          ok = deflateParams(&z, want ? 1 : 0, want ? Z_RLE : Z_DEFAULT_STRATEGY) == Z_OK;
-          current = want;
-        }
-        z.next_in = const_cast<unsigned char*>(plane);
-        z.avail_in = static_cast<uInt>(n);
-        ok = ok && deflate(&z, k == 3 ? Z_FINISH : Z_NO_FLUSH) == (k == 3 ? Z_STREAM_END : Z_OK) && z.avail_in == 0;
-      }
-    } else {
-      z.next_in = scratch.data();
-      z.avail_in = static_cast<uInt>(raw);
-      ok = deflate(&z, Z_FINISH) == Z_STREAM_END;
+  const bool finite = narrow_and_shuffle4(data, n, scratch.data());
+  bool ok = true;
+  if (level == 1) {
+    // Level 1 ("fast"): of the four byte planes of the shuffled floats only the last (sign, exponent and the top
+    // mantissa bit) compresses well; the three mantissa planes are close to random (0.92-0.98 with zlib) and
+    // are stored, unless more than a quarter of their bytes are zero (a term that vanishes, e.g. the volume
+    // term with alpha_v = 0). io/chunk_codec.h writes that zlib stream directly.
+    const bool rle[4] = {plane_is_compressible(scratch.data(), n), plane_is_compressible(scratch.data() + n, n),
+                         plane_is_compressible(scratch.data() + 2 * n, n), true};
+    zlib_planes(scratch.data(), n, 4, rle, out.bytes);
+  } else {
+    // Levels 2-9: zlib's default strategy on everything at that level.
+    z_stream* zp = deflater.start(level);
+    ok = zp != nullptr;
+    out.bytes.resize(raw + raw / 8 + 1024);  // >= deflateBound
+    if (ok) {
+      zp->next_out = out.bytes.data();
+      zp->avail_out = static_cast<uInt>(out.bytes.size());
+      zp->next_in = scratch.data();
+      zp->avail_in = static_cast<uInt>(raw);
+      ok = deflate(zp, Z_FINISH) == Z_STREAM_END;
+      if (ok) out.bytes.resize(zp->total_out);
     }
   }
-  const std::size_t len = z.total_out;
-  if (!ok || len >= raw) {
+  if (!ok || out.bytes.size() >= raw) {
     out.bytes.assign(scratch.begin(), scratch.end());
     out.filter_mask = 0x2;  // filter #1 (deflate) skipped
   } else {
-    out.bytes.resize(len);
     out.filter_mask = 0;
   }
   return finite;
@@ -135,8 +111,27 @@ struct Brdf4DWriter::Impl {
   h5::Group group;
   h5::Dataset theta_i, phi_i, theta_o, phi_o;
   h5::Dataset data[3];  // q, rough, volume
-  std::vector<Chunk> chunks;  // 3 * n_phi per plane
+  std::vector<Chunk> chunks[2];  // 3 * n_phi per plane; one set is encoded while the other is stored
+  int next_set = 0;
   std::size_t raw = 0, stored = 0;
+  std::future<void> storing;  // the plane being stored (last member: destroyed, i.e. waited for, first)
+
+  void store(int set, hsize_t theta_i_index) {
+    const std::size_t np = axes.phi_deg.size(), lobe = axes.theta_deg.size() * np;
+    for (std::size_t c = 0; c < 3 * np; ++c) {
+      const std::size_t k = c / np, j = c % np;
+      const hsize_t offset[4] = {theta_i_index, j, 0, 0};
+      const Chunk& ch = chunks[set][c];
+      h5::check(H5Dwrite_chunk(data[k].id(), H5P_DEFAULT, ch.filter_mask, offset, ch.bytes.size(), ch.bytes.data()),
+                "write chunk of " + data[k].path());
+      stored += ch.bytes.size();
+      raw += lobe * sizeof(float);
+    }
+    h5::start_writeback(group);
+  }
+  void wait() {
+    if (storing.valid()) storing.get();  // rethrows a failure of the writer's thread
+  }
 };
 
 Brdf4DWriter::Brdf4DWriter(const h5::Group& root, const Axes4D& axes, const Brdf4DStorage& storage)
@@ -168,7 +163,7 @@ Brdf4DWriter::Brdf4DWriter(const h5::Group& root, const Axes4D& axes, const Brdf
     h5::attach_scale(s.data[k], 3, s.phi_o);
   }
   s.data[0].set_attribute("description", "luminance coefficient (BRDF) without the specular delta term, rough + volume");
-  s.chunks.resize(3 * np);
+  for (auto& set : s.chunks) set.resize(3 * np);
 }
 
 Brdf4DWriter::Brdf4DWriter(Reopen, const h5::Group& root, const Axes4D& axes, const Brdf4DStorage& storage)
@@ -188,16 +183,23 @@ Brdf4DWriter::Brdf4DWriter(Reopen, const h5::Group& root, const Axes4D& axes, co
     if (s.data[k].shape() != std::vector<hsize_t>{nt, np, nt, np})
       throw h5::Error(s.data[k].path() + " does not have the shape of the grid's axes");
   }
-  s.chunks.resize(3 * np);
+  for (auto& set : s.chunks) set.resize(3 * np);
 }
 
-Brdf4DWriter::~Brdf4DWriter() = default;
+Brdf4DWriter::~Brdf4DWriter() {
+  // A plane still being stored (an exception unwinds past the writer) finishes before the datasets close; its
+  // failure, if any, is the lesser news.
+  if (impl_ && impl_->storing.valid()) impl_->storing.wait();
+}
 
-void Brdf4DWriter::write_plane(const Plane4D& plane) {
+void Brdf4DWriter::write_plane(const Plane4D& plane, std::function<void()> after) {
   Impl& s = *impl_;
   const std::size_t nt = s.axes.theta_deg.size(), np = s.axes.phi_deg.size(), lobe = nt * np;
   const double* src[3] = {plane.q, plane.rough, plane.volume};
   const int nthreads = s.storage.threads > 0 ? s.storage.threads : omp_get_max_threads();
+  // The set the previous plane is not using: its last user, two planes back, was waited for below.
+  const int set = s.next_set;
+  std::vector<Chunk>& chunks = s.chunks[set];
   bool finite = true;
 #pragma omp parallel num_threads(nthreads) reduction(&& : finite)
   {
@@ -207,23 +209,24 @@ void Brdf4DWriter::write_plane(const Plane4D& plane) {
 #pragma omp for schedule(dynamic, 1)
     for (long c = 0; c < static_cast<long>(3 * np); ++c) {
       const std::size_t k = static_cast<std::size_t>(c) / np, j = static_cast<std::size_t>(c) % np;
-      finite = encode(src[k] + j * lobe, lobe, s.storage.deflate_level, deflater, narrow, scratch, s.chunks[c]) && finite;
+      finite = encode(src[k] + j * lobe, lobe, s.storage.deflate_level, deflater, narrow, scratch, chunks[c]) && finite;
     }
   }
-  if (!finite) throw std::runtime_error("internal error: non-finite value in /brdf4d");
-  for (std::size_t c = 0; c < 3 * np; ++c) {
-    const std::size_t k = c / np, j = c % np;
-    const hsize_t offset[4] = {plane.theta_i_index, j, 0, 0};
-    const Chunk& ch = s.chunks[c];
-    h5::check(H5Dwrite_chunk(s.data[k].id(), H5P_DEFAULT, ch.filter_mask, offset, ch.bytes.size(), ch.bytes.data()),
-              "write chunk of " + s.data[k].path());
-    s.stored += ch.bytes.size();
-    s.raw += lobe * sizeof(float);
-  }
+  s.wait();  // the previous plane is stored: its set is free, and its failure surfaces here
+  if (!finite) throw std::runtime_error("internal error: a value of /brdf4d that float32 cannot hold");
+  s.next_set = 1 - set;
+  const hsize_t index = plane.theta_i_index;
+  s.storing = std::async(std::launch::async, [&s, set, index, after = std::move(after)] {
+    s.store(set, index);
+    if (after) after();
+  });
 }
+
+void Brdf4DWriter::wait() { impl_->wait(); }
 
 void Brdf4DWriter::finish(const RhoSurfOnAxes& rho, const std::vector<double>& specular_albedo) {
   Impl& s = *impl_;
+  s.wait();
   const hsize_t nt = s.axes.theta_deg.size(), np = s.axes.phi_deg.size();
   h5::Dataset d_rho = h5::write_dataset(s.group, "rho_surf", {nt, np}, rho.rho.data());
   d_rho.set_units("1");

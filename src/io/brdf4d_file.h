@@ -9,10 +9,14 @@
 //   /brdf4d/rho_surf           float64 (n_theta, n_phi): rho_surf(theta, phi) on the axes (the volume term's input)
 //   /brdf4d/specular_albedo    float64 (n_theta): alpha_s rho_s(theta_i)
 //
-// Chunks are shuffled and deflated here, in parallel over the lobes of a plane (zlib is thread-safe), and
-// stored with H5Dwrite_chunk: HDF5's own filter pipeline is single-threaded and would be the bottleneck. The
-// bytes are exactly what HDF5's shuffle + deflate filters produce, so every HDF5 reader decodes them.
+// Chunks are shuffled and deflated here, in parallel over the lobes of a plane (io/chunk_codec.h; zlib for levels
+// 2-9), and stored with H5Dwrite_chunk: HDF5's own filter pipeline is single-threaded and would be the
+// bottleneck. The bytes are exactly what HDF5's shuffle + deflate filters produce, so every HDF5 reader decodes
+// them. Storing runs on a thread of its own, one plane behind: while plane i is stored (and the kernel is asked
+// to start writing it to disk, h5::start_writeback), plane i + 1 is computed and encoded. The chunks are stored
+// in the same order as without that thread, so the file is the same byte for byte.
 #include <cstddef>
+#include <functional>
 #include <memory>
 
 #include "grids/brdf_grid4d.h"
@@ -38,9 +42,16 @@ class Brdf4DWriter {
   Brdf4DWriter(const Brdf4DWriter&) = delete;
   Brdf4DWriter& operator=(const Brdf4DWriter&) = delete;
 
-  // Writes one theta_i plane (any order, each once). Throws std::runtime_error on a non-finite value.
-  void write_plane(const Plane4D& plane);
-  // rho_surf on the axes and the specular albedo; closes the datasets.
+  // Writes one theta_i plane (any order, each once): encodes its chunks now, in parallel, and stores them on the
+  // writer's thread, then runs `after` there (what must follow the chunks on disk, e.g. a checkpoint's record
+  // of the plane). Returns once the chunks are encoded, before they are stored; the plane's arrays are not used
+  // after the return. Until wait() or finish(), only the writer's thread may call HDF5: the caller must not.
+  // Throws std::runtime_error on a value that float32 cannot hold (NaN, infinite, too large); a failure of the
+  // previous plane's storing is rethrown here (or by wait / finish).
+  void write_plane(const Plane4D& plane, std::function<void()> after = {});
+  // Waits until every plane handed over is stored and its `after` has run; rethrows their failure.
+  void wait();
+  // wait(), then rho_surf on the axes and the specular albedo; closes the datasets.
   void finish(const RhoSurfOnAxes& rho, const std::vector<double>& specular_albedo);
 
   std::size_t raw_bytes() const;     // float32 bytes of the written cells (all three datasets)

@@ -16,7 +16,7 @@ bool wants_spectral_brdf(const Scene& scene) {
   return b.contains("spectral") && b["spectral"].get<bool>();
 }
 
-bool write_spectral_brdf(const h5::Group& root, const Scene& scene) {
+bool write_spectral_brdf(const h5::Group& root, const Scene& scene, const std::string& grid) {
   const Spectrum& alpha = *scene.spectral->alpha_v;
   const double eff = scene.surface.alpha_v;
   if (!(eff > 0)) return false;
@@ -24,7 +24,7 @@ bool write_spectral_brdf(const h5::Group& root, const Scene& scene) {
   std::vector<double> scale(nl);
   for (size_t l = 0; l < nl; ++l) scale[l] = alpha.value[l] / eff;
   const std::vector<double> weight = photometric_weights(alpha.wavelength_nm, scene.spectral->source);
-  const h5::Group g = root.open_group("brdf").create_group("spectral");
+  const h5::Group g = root.open_group(grid).create_group("spectral");
   h5::Dataset d_l = h5::write_dataset(g, "wavelength_nm", {nl}, alpha.wavelength_nm.data());
   d_l.set_units("nm");
   h5::make_scale(d_l, "wavelength_nm");
@@ -37,7 +37,7 @@ bool write_spectral_brdf(const h5::Group& root, const Scene& scene) {
   }
   g.set_attribute("alpha_v_effective", eff);
   g.set_attribute("reconstruction",
-                  std::string("q(lambda) = /brdf/q + (volume_scale(lambda) - 1) * /brdf/terms/volume"));
+                  "q(lambda) = /" + grid + "/q + (volume_scale(lambda) - 1) * /" + grid + "/terms/volume");
   return true;
 }
 

@@ -1,6 +1,9 @@
 #include "io/hdf5.h"
 
 #include <hdf5_hl.h>
+#if defined(__linux__)
+#include <fcntl.h>
+#endif
 
 #include <algorithm>
 #include <filesystem>
@@ -504,6 +507,23 @@ void File::flush() const {
   ensure_quiet();
   if (!handle_.valid()) throw Error("use of an empty (closed or moved-from) HDF5 file");
   check(H5Fflush(handle_.id(), H5F_SCOPE_GLOBAL), "flush '" + filename_ + "'");
+}
+
+void start_writeback(const Object& object) noexcept {
+#if defined(__linux__)
+  if (!object.valid()) return;
+  const hid_t file = H5Iget_file_id(object.id());
+  if (file < 0) return;
+  void* handle = nullptr;
+  hid_t fapl = H5Fget_access_plist(file);
+  // Only the sec2 (POSIX) driver hands out an int file descriptor.
+  if (fapl >= 0 && H5Pget_driver(fapl) == H5FD_SEC2 && H5Fget_vfd_handle(file, fapl, &handle) >= 0 && handle)
+    ::sync_file_range(*static_cast<int*>(handle), 0, 0, SYNC_FILE_RANGE_WRITE);
+  if (fapl >= 0) H5Pclose(fapl);
+  H5Fclose(file);
+#else
+  (void)object;
+#endif
 }
 
 void File::close() {

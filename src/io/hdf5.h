@@ -179,6 +179,13 @@ class File {
   std::string filename_;
 };
 
+// Asks the kernel to start writing the dirty pages of the file that holds `object` to disk, without waiting
+// (Linux sync_file_range with SYNC_FILE_RANGE_WRITE). A writer of a large file calls it as it goes, so that the
+// fsync before the final rename (atomic_file.h) finds little left to write instead of the whole file. Raw data
+// only: HDF5's metadata cache is not flushed. Does nothing for drivers without a POSIX descriptor, on other
+// systems, or if the call fails (it is only a hint); never throws.
+void start_writeback(const Object& object) noexcept;
+
 // Storage of a new dataset. Chunked storage is required by deflate and shuffle.
 struct DatasetOptions {
   // Chunk shape, one entry per dimension; empty = contiguous storage. An entry larger than the dataset's

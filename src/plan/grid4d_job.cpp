@@ -9,6 +9,7 @@
 #include "grids/interrupt.h"
 #include "io/brdf4d_file.h"
 #include "io/result_file.h"
+#include "io/brdf_spectral.h"
 #include "io/rtable_spectral.h"
 #include "model/geometry.h"
 #include "plan/effect_plan.h"
@@ -87,16 +88,25 @@ void stream_grid(Brdf4DWriter& writer, PlaneRecords& rec, const JobResult& job, 
   const Grid4DStats st = compute_brdf_grid4d(
       *job.model, axes, scene.tolerance, job.threads,
       [&](const Plane4D& plane) {
-        rec.specular_albedo[plane.theta_i_index] = plane.specular_albedo[0];
-        writer.write_plane(plane);
-        if (!cp) return;
-        // The plane's chunks and its albedo on disk first, then its flag (io/checkpoint_file.h).
-        rec.spec_ds.write_slab({0}, {nt}, rec.specular_albedo.data());
-        cp->flush();
-        rec.done[plane.theta_i_index] = 1;
-        rec.done_ds.write_slab({0}, {nt}, rec.done.data());
-        cp->flush();
-        if (stop_requested(stop)) throw Interrupted("4D grid interrupted");
+        const std::size_t i = plane.theta_i_index;
+        rec.specular_albedo[i] = plane.specular_albedo[0];
+        if (!cp) {
+          writer.write_plane(plane);
+          return;
+        }
+        // The plane's chunks and its albedo on disk first, then its flag (io/checkpoint_file.h), on the writer's
+        // thread after the chunks; it gets copies of the records as they stand with this plane in them.
+        rec.done[i] = 1;
+        writer.write_plane(plane, [&rec, cp, nt, spec = rec.specular_albedo, done = rec.done] {
+          rec.spec_ds.write_slab({0}, {nt}, spec.data());
+          cp->flush();
+          rec.done_ds.write_slab({0}, {nt}, done.data());
+          cp->flush();
+        });
+        if (stop_requested(stop)) {
+          writer.wait();  // the plane and its flag are on disk before the run stops
+          throw Interrupted("4D grid interrupted");
+        }
       },
       progress ? [&](double f) { progress("brdf4d", f); } : std::function<void(double)>{}, false, &rho,
       cp ? std::function<bool(std::size_t)>([&](std::size_t i) { return rec.done[i] != 0; })
@@ -186,6 +196,7 @@ Grid4DJobReport run_grid4d_job(const Scene& scene_in, const std::string& path, i
     prov.wall_time_s = since(t0);
     // /rtable is in the checkpoint already: the remaining groups.
     write_result_groups(cp->root(), scene_in, *job.model, {}, nullptr, prov, {});
+    if (wants_spectral_brdf(scene_in)) write_spectral_brdf(cp->root(), scene_in, "brdf4d");
     cp->commit();
   } else {
     write_result_file(path, scene_in, *job.model, job.rtables, nullptr, prov, [&](const h5::Group& root) {
@@ -195,6 +206,7 @@ Grid4DJobReport run_grid4d_job(const Scene& scene_in, const std::string& path, i
       none.done.assign(axes.theta_deg.size(), 0);
       none.specular_albedo.assign(axes.theta_deg.size(), 0.0);
       stream_grid(w, none, job, scene, axes, progress, nullptr, nullptr, rep);
+      if (wants_spectral_brdf(scene_in)) write_spectral_brdf(root, scene_in, "brdf4d");
       prov.wall_time_s = since(t0);
     });
   }

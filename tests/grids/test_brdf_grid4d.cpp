@@ -72,11 +72,16 @@ std::shared_ptr<EmbrechtsModel> aniso_model(double sx, double sy, double phi0_de
 
 TEST_CASE("4D: every cell equals EmbrechtsModel::rough + volume at the same angles (fast kernel and general path)") {
   for (auto comb : {ShadowingCombination::embrechts_eq4, ShadowingCombination::smith_uncorrelated})
-    for (double phi0 : {0.0, 27.0}) {
+    for (double phi0 : {0.0, 27.0, 30.0, -50.0}) {
       const auto m = aniso_model(0.6, 2.5, phi0, 0.3, comb);
       const Axes4D axes = uniform_axes_4d(10.0, 20.0);
       const Full4D fast = compute_full(*m, axes, 2);
       CHECK(fast.stats.fast_kernel);
+      // 18 lobes: the half turn leaves 9; the mirror (2 phi0 a multiple of 20 deg: 0, 30 and -50) about half of
+      // those, the lobes on the mirror planes included. The copies are checked cell by cell below.
+      const bool mirror = phi0 != 27.0;
+      CHECK(fast.stats.mirror_used == mirror);
+      CHECK(fast.stats.lobes_computed == (mirror ? 5u : 9u));
       const Full4D gen = compute_full(*m, axes, 2, true);
       CHECK_FALSE(gen.stats.fast_kernel);
       const RhoSurfOnAxes rho = rho_surf_on_axes(*m, axes, 1e-6, 2);

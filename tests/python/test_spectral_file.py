@@ -106,6 +106,32 @@ with tempfile.TemporaryDirectory() as tmp:
         check(np.allclose(r_phot, r, rtol=1e-12, atol=1e-15), "sum weight r(lambda) = /rtable/r")
         check("spectral" in effects(f), "effects list 'spectral'")
 
+    # 1b. alpha_v(lambda) with anisotropic slopes: the 4D grid gets /brdf4d/spectral, the same decomposition.
+    scene = {"surface": {"n": 1.5, "alpha_v": {"wavelength_nm": lam, "value": alpha},
+                         "slopes": {"type": "anisotropic_gaussian", "s_x": 0.7, "s_y": 2.0, "orientation_deg": 20}},
+             "accuracy": {"tolerance": 1e-4},
+             "outputs": {"brdf": {"theta_step_deg": 15, "phi_step_deg": 30, "spectral": True}}}
+    path = os.path.join(tmp, "alpha4d.json")
+    json.dump(scene, open(path, "w"))
+    out = os.path.join(tmp, "alpha4d.h5")
+    check(run(["grid", path, "-o", out, "--quiet"]) == 0, "4D grid with spectral alpha_v runs")
+    with h5py.File(out, "r") as f:
+        check(check_layout(out, layout) == [], "layout of the 4D spectral file: %s" % check_layout(out, layout))
+        check("brdf/spectral" not in f and "brdf4d/spectral" in f, "the 4D grid's spectral group is /brdf4d/spectral")
+        g = f["brdf4d/spectral"]
+        check(np.array_equal(g["wavelength_nm"][...], lam), "4D: wavelength axis = the alpha_v spectrum's")
+        eff = photometric(lambda l: np.interp(l, lam, alpha))
+        scale = g["volume_scale"][...]
+        check(np.allclose(scale, np.array(alpha) / eff, rtol=1e-14, atol=0), "4D: volume_scale = alpha_v / alpha_v,eff")
+        check(np.allclose(g["weight"][...], hat_weights(np.array(lam)), rtol=1e-12, atol=1e-15), "4D: hat weights")
+        q = f["brdf4d/q"][...].astype(np.float64)
+        vol = f["brdf4d/terms/volume"][...].astype(np.float64)
+        q_lam = q[None] + (scale[:, None, None, None, None] - 1.0) * vol[None]
+        q_phot = np.tensordot(g["weight"][...], q_lam, axes=1)
+        err = np.max(np.abs(q_phot - q) / np.maximum(np.abs(q), 1e-300))
+        check(err <= 1e-12, "4D: V-weighted spectral q reproduces /brdf4d/q (max rel err %g)" % err)
+        check("/brdf4d/" in g.attrs["reconstruction"], "4D: the reconstruction names /brdf4d")
+
     # 2. n(lambda), k(lambda): r per evaluated wavelength; the weights are those of the evaluated grid.
     scene = {"surface": {"n": {"wavelength_nm": [380, 500, 650, 780], "value": [1.0, 1.1, 1.3, 1.5]},
                          "k": {"wavelength_nm": [380, 500, 650, 780], "value": [6.0, 6.5, 7.8, 8.9]},

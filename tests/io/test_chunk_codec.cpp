@@ -1,0 +1,120 @@
+// The 4D writer's chunk encoder (io/chunk_codec.h) against independent truth: zlib's own inflater must give back
+// the input bytes for every plane content and size (stored blocks beyond 65535 bytes, runs of every length, the
+// 9-bit literals >= 144), and the shuffle against its definition, byte k of each float in plane k.
+#include <doctest/doctest.h>
+#include <zlib.h>
+
+#include <cfloat>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "io/chunk_codec.h"
+
+using namespace rb;
+
+namespace {
+
+std::vector<unsigned char> inflate_all(const std::vector<unsigned char>& stream, std::size_t expected) {
+  std::vector<unsigned char> out(expected + 16);
+  uLongf len = static_cast<uLongf>(out.size());
+  const int status = uncompress(out.data(), &len, stream.data(), static_cast<uLong>(stream.size()));
+  REQUIRE(status == Z_OK);
+  out.resize(len);
+  return out;
+}
+
+void check_round_trip(const std::vector<unsigned char>& data, std::size_t plane_bytes, std::vector<bool> rle_in) {
+  const int planes = static_cast<int>(rle_in.size());
+  bool rle[8];
+  for (int k = 0; k < planes; ++k) rle[k] = rle_in[k];
+  std::vector<unsigned char> stream;
+  zlib_planes(data.data(), plane_bytes, planes, rle, stream);
+  const std::vector<unsigned char> back = inflate_all(stream, data.size());
+  REQUIRE(back.size() == data.size());
+  CHECK(std::memcmp(back.data(), data.data(), data.size()) == 0);
+}
+
+}  // namespace
+
+TEST_CASE("zlib_planes: zlib inflates every mix of stored and run-length planes to the input") {
+  std::mt19937_64 rng(7);
+  for (std::size_t n : {0ul, 1ul, 2ul, 3ul, 259ul, 260ul, 261ul, 8100ul, 65535ul, 65536ul, 200001ul}) {
+    CAPTURE(n);
+    std::vector<unsigned char> data(4 * n);
+    // Plane 0 random, plane 1 zeros with sparse noise, plane 2 runs of random lengths 1..600 of values over
+    // the whole byte range (9-bit literals included), plane 3 slowly varying like an exponent byte.
+    for (std::size_t e = 0; e < n; ++e) data[e] = static_cast<unsigned char>(rng());
+    for (std::size_t e = 0; e < n; ++e) data[n + e] = (rng() % 13 == 0) ? static_cast<unsigned char>(rng()) : 0;
+    for (std::size_t e = 0; e < n;) {
+      const std::size_t run = 1 + rng() % 600;
+      const auto v = static_cast<unsigned char>(rng());
+      for (std::size_t k = 0; k < run && e < n; ++k, ++e) data[2 * n + e] = v;
+    }
+    for (std::size_t e = 0; e < n; ++e) data[3 * n + e] = static_cast<unsigned char>(0x3c + (e / 97) % 3);
+    check_round_trip(data, n, {false, true, true, true});
+    check_round_trip(data, n, {true, true, true, true});
+    check_round_trip(data, n, {false, false, false, false});
+    check_round_trip(data, n, {true, false, true, false});
+  }
+  // Every run length from 1 to 1100 on its own, so that each match length and each split of a long run occurs.
+  for (std::size_t run = 1; run <= 1100; ++run) {
+    std::vector<unsigned char> data(run + 2, 0xab);
+    data.front() = 0x01;
+    data.back() = 0xff;
+    check_round_trip(data, data.size(), {true});
+  }
+}
+
+TEST_CASE("zlib_planes: run-length coding shrinks a constant plane and the header is a valid zlib header") {
+  std::vector<unsigned char> data(8100, 0x3d);
+  bool rle = true;
+  std::vector<unsigned char> stream;
+  zlib_planes(data.data(), data.size(), 1, &rle, stream);
+  CHECK(stream.size() < 100);
+  REQUIRE(stream.size() >= 6);
+  CHECK(stream[0] == 0x78);
+  CHECK((stream[0] * 256 + stream[1]) % 31 == 0);
+}
+
+TEST_CASE("narrow_and_shuffle4 puts byte k of float(x) in plane k and flags what float cannot hold") {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (std::size_t n : {0ul, 1ul, 15ul, 16ul, 17ul, 33ul, 8100ul}) {
+    CAPTURE(n);
+    std::vector<double> x(n);
+    for (double& v : x) v = std::pow(10.0, 10.0 * u(rng)) * (rng() % 2 ? 1 : -1);
+    std::vector<unsigned char> out(4 * n);
+    CHECK(narrow_and_shuffle4(x.data(), n, out.data()));
+    for (std::size_t e = 0; e < n; ++e) {
+      const float f = static_cast<float>(x[e]);
+      unsigned char b[4];
+      std::memcpy(b, &f, 4);
+      for (int k = 0; k < 4; ++k) REQUIRE(out[k * n + e] == b[k]);
+    }
+  }
+  // One bad value anywhere (vector body or scalar tail) is reported.
+  const double bad[] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                        -std::numeric_limits<double>::infinity(), 1e39, -1e300};
+  for (double b : bad)
+    for (std::size_t pos : {0ul, 7ul, 15ul, 16ul, 31ul, 32ul, 34ul}) {
+      std::vector<double> x(35, 0.25);
+      x[pos] = b;
+      std::vector<unsigned char> out(4 * x.size());
+      CHECK_FALSE(narrow_and_shuffle4(x.data(), x.size(), out.data()));
+    }
+  std::vector<double> edge = {FLT_MAX, -FLT_MAX, 0.0, -0.0, 1e-45, 1e-320};
+  std::vector<unsigned char> out(4 * edge.size());
+  CHECK(narrow_and_shuffle4(edge.data(), edge.size(), out.data()));
+}
+
+TEST_CASE("plane_is_compressible: more than a quarter zeros") {
+  std::vector<unsigned char> p(100, 1);
+  CHECK_FALSE(plane_is_compressible(p.data(), p.size()));
+  for (int k = 0; k < 25; ++k) p[k] = 0;
+  CHECK_FALSE(plane_is_compressible(p.data(), p.size()));
+  p[25] = 0;
+  CHECK(plane_is_compressible(p.data(), p.size()));
+}
