@@ -248,14 +248,6 @@ RhoSurfTable::RhoSurfTable(const EmbrechtsModel& model, double tolerance)
   const bool mirror = aniso != nullptr;
   const double phi0 = aniso ? aniso->orientation() : 0.0;
   std::vector<std::pair<double, std::vector<Panel>>> computed;  // (a or phi, table) of the integrated azimuths
-  auto table_at = [&](double phi) {
-    std::vector<Panel> panels;
-    // Initial panels [0, 65], [65, 85], [85, 90] deg: 22 % fewer integrals than the 1D table's five (measured
-    // for s_x/s_y = 0.7/2, same error; 3/0.3 unchanged), since most refinement happens near grazing anyway.
-    build_panels([&](double theta) { return rough_albedo(model, theta, phi, opt_2d); }, panels, kTailFraction2D,
-                 {0.0, 65.0, 85.0, 90.0});
-    return panels;
-  };
   // The full set over one period from the computed azimuths (mirrored for the Gaussian).
   auto full_set = [&]() {
     std::vector<std::pair<double, std::vector<Panel>>> full;
@@ -269,8 +261,18 @@ RhoSurfTable::RhoSurfTable(const EmbrechtsModel& model, double tolerance)
   const double range = mirror ? 0.5 * kPi : kPi;  // azimuths a in [0, range] (mirror) or [0, range)
   // Tables at the azimuths j range / m, j in js.
   auto tables_at = [&](int m, const std::vector<int>& js) {
+    // All tables of a stage in one batch (build_panels_batch): one parallel loop per refinement round.
+    std::vector<std::function<double(double)>> albedos;
+    for (int j : js) {
+      const double phi = phi0 + range * j / m;
+      albedos.push_back([&model, &opt_2d, phi](double theta) { return rough_albedo(model, theta, phi, opt_2d); });
+    }
+    std::vector<std::vector<Panel>> tables;
+    // Initial panels [0, 65], [65, 85], [85, 90] deg: 22 % fewer integrals than the 1D table's five (measured
+    // for s_x/s_y = 0.7/2, same error; 3/0.3 unchanged), since most refinement happens near grazing anyway.
+    build_panels_batch(albedos, tables, kTailFraction2D, {0.0, 65.0, 85.0, 90.0});
     std::vector<std::pair<double, std::vector<Panel>>> added;
-    for (int j : js) added.emplace_back(range * j / m, table_at(phi0 + range * j / m));
+    for (size_t k = 0; k < js.size(); ++k) added.emplace_back(range * js[k] / m, std::move(tables[k]));
     return added;
   };
   // Largest difference, relative to max(rho_surf, 1e-3), between the interpolant of `set` and the tables
@@ -324,6 +326,14 @@ RhoSurfTable::RhoSurfTable(const EmbrechtsModel& model, double tolerance)
 
 void RhoSurfTable::build_panels(const std::function<double(double)>& albedo, std::vector<Panel>& panels,
                                 double tail_fraction, const std::vector<double>& initial_breaks_deg) {
+  std::vector<std::vector<Panel>> out(1);
+  build_panels_batch({albedo}, out, tail_fraction, initial_breaks_deg);
+  panels = std::move(out[0]);
+}
+
+void RhoSurfTable::build_panels_batch(const std::vector<std::function<double(double)>>& albedos,
+                                      std::vector<std::vector<Panel>>& panels, double tail_fraction,
+                                      const std::vector<double>& initial_breaks_deg) {
   const double tolerance = tolerance_;
   // Values at the Lobatto points of degree kDegree; the points of degree kDegree/2 are every other one, so a
   // panel is first tried at the lower degree and refined without discarding any integral.
@@ -336,27 +346,33 @@ void RhoSurfTable::build_panels(const std::function<double(double)>& albedo, std
     return tail <= tail_fraction * tolerance * scale;
   };
 
-  // Panels are refined breadth first: every round gathers the integrals that all pending panels need (the even
-  // Lobatto points of a new panel, the odd ones of a panel promoted to the higher degree) and computes them in
-  // one parallel loop, so that the costly grazing nodes of one panel balance the cheap nodes of the others.
-  // Each node's value depends on its angle only, so the table is the same for any thread count.
+  // Panels are refined breadth first: every round gathers the integrals that all pending panels of all tables
+  // need (the even Lobatto points of a new panel, the odd ones of a panel promoted to the higher degree) and
+  // computes them in one parallel loop, so that the costly grazing nodes of one panel balance the cheap nodes of
+  // the others, and the threads wait at a round's end once for all tables, not once per table. Each node's value
+  // depends on its table and angle only, so the tables are the same for any thread count and any batch.
   struct Pending {
+    size_t table;
     double a, b;
     bool high;  // false: needs the even points (degree n_lo); true: needs the odd points (degree n_hi)
     double f[n_hi + 1];
   };
+  const size_t n_tables = albedos.size();
+  panels.assign(n_tables, {});
   std::vector<Pending> pending;
-  if (!initial_breaks_deg.empty()) {
-    for (size_t i = 0; i + 1 < initial_breaks_deg.size(); ++i)
-      pending.push_back({deg_to_rad(initial_breaks_deg[i]), deg_to_rad(initial_breaks_deg[i + 1]), false, {}});
-  } else {
-    double a = 0.0, b = 0.25 * kPi;
-    for (int i = 0; i < 4; ++i) {
-      pending.push_back({a, b, false, {}});
-      a = b;
-      b = 0.5 * (b + 0.5 * kPi);
+  for (size_t t = 0; t < n_tables; ++t) {
+    if (!initial_breaks_deg.empty()) {
+      for (size_t i = 0; i + 1 < initial_breaks_deg.size(); ++i)
+        pending.push_back({t, deg_to_rad(initial_breaks_deg[i]), deg_to_rad(initial_breaks_deg[i + 1]), false, {}});
+    } else {
+      double a = 0.0, b = 0.25 * kPi;
+      for (int i = 0; i < 4; ++i) {
+        pending.push_back({t, a, b, false, {}});
+        a = b;
+        b = 0.5 * (b + 0.5 * kPi);
+      }
+      pending.push_back({t, a, 0.5 * kPi, false, {}});
     }
-    pending.push_back({a, 0.5 * kPi, false, {}});
   }
   while (!pending.empty()) {
     std::vector<std::pair<int, int>> tasks;  // (pending index, node index)
@@ -366,7 +382,7 @@ void RhoSurfTable::build_panels(const std::function<double(double)>& albedo, std
     for (int t = 0; t < static_cast<int>(tasks.size()); ++t) {
       Pending& p = pending[tasks[t].first];
       const int j = tasks[t].second;
-      p.f[j] = albedo(theta_at(p.a, p.b, j, n_hi));
+      p.f[j] = albedos[p.table](theta_at(p.a, p.b, j, n_hi));
     }
     evaluations_ += static_cast<int>(tasks.size());
     std::vector<Pending> next;
@@ -377,7 +393,7 @@ void RhoSurfTable::build_panels(const std::function<double(double)>& albedo, std
         for (int j = 0; j <= n_lo; ++j) f_lo[j] = p.f[2 * j];
         chebyshev_coefficients(f_lo, n_lo, panel.coeffs);
         if (converged(panel.coeffs, n_lo, f_lo, n_lo + 1)) {
-          panels.push_back(panel);
+          panels[p.table].push_back(panel);
         } else {
           p.high = true;
           next.push_back(p);
@@ -385,17 +401,18 @@ void RhoSurfTable::build_panels(const std::function<double(double)>& albedo, std
       } else {
         chebyshev_coefficients(p.f, n_hi, panel.coeffs);
         if (converged(panel.coeffs, n_hi, p.f, n_hi + 1) || (p.b - p.a) < 1e-7) {
-          panels.push_back(panel);
+          panels[p.table].push_back(panel);
         } else {
           const double mid = 0.5 * (p.a + p.b);
-          next.push_back({p.a, mid, false, {}});
-          next.push_back({mid, p.b, false, {}});
+          next.push_back({p.table, p.a, mid, false, {}});
+          next.push_back({p.table, mid, p.b, false, {}});
         }
       }
     }
     pending.swap(next);
   }
-  std::sort(panels.begin(), panels.end(), [](const Panel& x, const Panel& y) { return x.a < y.a; });
+  for (auto& set : panels)
+    std::sort(set.begin(), set.end(), [](const Panel& x, const Panel& y) { return x.a < y.a; });
 }
 
 double RhoSurfTable::specular_(double theta) const {

@@ -103,6 +103,10 @@ class RhoSurfTable {
   // 90) is given.
   void build_panels(const std::function<double(double)>& albedo, std::vector<Panel>& panels,
                     double tail_fraction = 0.05, const std::vector<double>& initial_breaks_deg = {});
+  // The same for several tables at once (the azimuths of the 2D table), refined in common rounds.
+  void build_panels_batch(const std::vector<std::function<double(double)>>& albedos,
+                          std::vector<std::vector<Panel>>& panels, double tail_fraction,
+                          const std::vector<double>& initial_breaks_deg);
   static constexpr double kTailFraction2D = 0.25, kQuadratureFraction2D = 0.3;  // anisotropic tables
   static double rough_from(const std::vector<Panel>& panels, double theta);
   static double interpolate_azimuth(const std::vector<std::pair<double, std::vector<Panel>>>& tables, double theta,
