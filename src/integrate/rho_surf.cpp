@@ -247,10 +247,27 @@ RhoSurfTable::RhoSurfTable(const EmbrechtsModel& model, double tolerance)
   const auto* aniso = dynamic_cast<const AnisotropicGaussianSlopes*>(&model.slopes());
   const bool mirror = aniso != nullptr;
   const double phi0 = aniso ? aniso->orientation() : 0.0;
-  std::vector<std::pair<double, std::vector<Panel>>> computed;  // (a or phi, table) of the integrated azimuths
-  // The full set over one period from the computed azimuths (mirrored for the Gaussian).
-  auto full_set = [&]() {
-    std::vector<std::pair<double, std::vector<Panel>>> full;
+  using AzimuthTables = std::vector<std::pair<double, std::vector<Panel>>>;  // (a or phi, theta table)
+  const double range = mirror ? 0.5 * kPi : kPi;  // azimuths a in [0, range] (mirror) or [0, range)
+  // The azimuth count is chosen per band of theta: the azimuthal variation of rho_surf grows towards grazing
+  // incidence (measured for s_x/s_y = 0.7/2, tolerance 1e-6: below 85 deg 16 azimuths reach 1.4e-7, between 85
+  // and 88 deg it takes 32), so a single count for all theta spent the grazing count everywhere. The bands are
+  // the initial theta panels (the 1D tables never put a panel across 65 or 85 deg), so a band's theta tables are
+  // exactly what a table over [0, 90] would hold there; each band runs the doubling and validation below on its
+  // own, and the stages of all bands are computed in one batch.
+  struct Band {
+    double lo_deg, hi_deg;
+    int m = 8;
+    AzimuthTables computed;  // integrated azimuths a
+    AzimuthTables set;       // the full set over one period (mirrored for the Gaussian)
+    std::vector<int> check_js;
+    AzimuthTables checks;
+    double error = 0.0;
+    bool done = false;
+  };
+  std::vector<Band> bands = {{0.0, 65.0}, {65.0, 85.0}, {85.0, 90.0}};
+  auto full_set = [&](const AzimuthTables& computed) {
+    AzimuthTables full;
     for (const auto& [a, panels] : computed) {
       full.emplace_back(phi0 + a, panels);
       if (mirror && a > 0.0 && a < 0.5 * kPi - 1e-12) full.emplace_back(phi0 - a, panels);
@@ -258,27 +275,32 @@ RhoSurfTable::RhoSurfTable(const EmbrechtsModel& model, double tolerance)
     std::sort(full.begin(), full.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
     return full;
   };
-  const double range = mirror ? 0.5 * kPi : kPi;  // azimuths a in [0, range] (mirror) or [0, range)
-  // Tables at the azimuths j range / m, j in js.
-  auto tables_at = [&](int m, const std::vector<int>& js) {
-    // All tables of a stage in one batch (build_panels_batch): one parallel loop per refinement round.
+  // Tables at the azimuths j range / m for each request (band, m, js), all in one batch (build_panels_batch):
+  // one parallel loop per refinement round for every table of every band.
+  struct Request {
+    Band* band;
+    int m;
+    std::vector<int> js;
+    AzimuthTables* into;
+  };
+  auto compute = [&](const std::vector<Request>& requests) {
     std::vector<std::function<double(double)>> albedos;
-    for (int j : js) {
-      const double phi = phi0 + range * j / m;
-      albedos.push_back([&model, &opt_2d, phi](double theta) { return rough_albedo(model, theta, phi, opt_2d); });
-    }
+    std::vector<std::vector<double>> breaks;
+    for (const Request& r : requests)
+      for (int j : r.js) {
+        const double phi = phi0 + range * j / r.m;
+        albedos.push_back([&model, &opt_2d, phi](double theta) { return rough_albedo(model, theta, phi, opt_2d); });
+        breaks.push_back({r.band->lo_deg, r.band->hi_deg});
+      }
     std::vector<std::vector<Panel>> tables;
-    // Initial panels [0, 65], [65, 85], [85, 90] deg: 22 % fewer integrals than the 1D table's five (measured
-    // for s_x/s_y = 0.7/2, same error; 3/0.3 unchanged), since most refinement happens near grazing anyway.
-    build_panels_batch(albedos, tables, kTailFraction2D, {0.0, 65.0, 85.0, 90.0});
-    std::vector<std::pair<double, std::vector<Panel>>> added;
-    for (size_t k = 0; k < js.size(); ++k) added.emplace_back(range * js[k] / m, std::move(tables[k]));
-    return added;
+    build_panels_batch(albedos, tables, kTailFraction2D, breaks);
+    size_t k = 0;
+    for (const Request& r : requests)
+      for (int j : r.js) r.into->emplace_back(range * j / r.m, std::move(tables[k++]));
   };
   // Largest difference, relative to max(rho_surf, 1e-3), between the interpolant of `set` and the tables
   // `checks`, at the Chebyshev nodes of their panels (where they are exact to quadrature accuracy) and halfway.
-  auto check_error = [&](const std::vector<std::pair<double, std::vector<Panel>>>& set,
-                         const std::vector<std::pair<double, std::vector<Panel>>>& checks) {
+  auto check_error = [&](const AzimuthTables& set, const AzimuthTables& checks) {
     double err = 0.0;
     for (const auto& [a, panels] : checks)
       for (const Panel& pn : panels)
@@ -295,45 +317,69 @@ RhoSurfTable::RhoSurfTable(const EmbrechtsModel& model, double tolerance)
   // new midpoints. The interpolation error of an analytic function peaks between the nodes, so the midpoints
   // are where it is largest.
   constexpr int kChecks = 4, kMaxAzimuths = 64;
-  int m = 8;
   {
-    std::vector<int> js;
-    for (int j = 0; j <= (mirror ? m : m - 1); ++j) js.push_back(j);
-    computed = tables_at(m, js);
+    std::vector<Request> first;
+    for (Band& band : bands) {
+      std::vector<int> js;
+      for (int j = 0; j <= (mirror ? band.m : band.m - 1); ++j) js.push_back(j);
+      first.push_back({&band, band.m, js, &band.computed});
+    }
+    compute(first);
+    for (Band& band : bands) band.set = full_set(band.computed);
   }
-  std::vector<std::pair<double, std::vector<Panel>>> set = full_set();
   for (;;) {
-    std::vector<int> check_js;  // odd j of 2m
-    for (int k = 0; k < kChecks; ++k) check_js.push_back(2 * ((k * m) / kChecks) + 1);
-    if (mirror) check_js.back() = 2 * m - 1;  // the last midpoint, next to a = pi/2
-    std::sort(check_js.begin(), check_js.end());
-    check_js.erase(std::unique(check_js.begin(), check_js.end()), check_js.end());
-    const auto checks = tables_at(2 * m, check_js);
-    azimuth_error_ = check_error(set, checks);
-    if (azimuth_error_ <= 0.5 * tolerance || 2 * m > kMaxAzimuths) break;
-    std::vector<int> rest;
-    for (int j = 1; j <= 2 * m - 1; j += 2)
-      if (!std::binary_search(check_js.begin(), check_js.end(), j)) rest.push_back(j);
-    const auto added = tables_at(2 * m, rest);
-    computed.insert(computed.end(), checks.begin(), checks.end());
-    computed.insert(computed.end(), added.begin(), added.end());
-    std::sort(computed.begin(), computed.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-    m *= 2;
-    set = full_set();
+    std::vector<Request> checks;
+    for (Band& band : bands) {
+      if (band.done) continue;
+      const int m = band.m;
+      band.check_js.clear();  // odd j of 2m
+      for (int k = 0; k < kChecks; ++k) band.check_js.push_back(2 * ((k * m) / kChecks) + 1);
+      if (mirror) band.check_js.back() = 2 * m - 1;  // the last midpoint, next to a = pi/2
+      std::sort(band.check_js.begin(), band.check_js.end());
+      band.check_js.erase(std::unique(band.check_js.begin(), band.check_js.end()), band.check_js.end());
+      band.checks.clear();
+      checks.push_back({&band, 2 * m, band.check_js, &band.checks});
+    }
+    if (checks.empty()) break;
+    compute(checks);
+    std::vector<Request> rest;
+    for (Band& band : bands) {
+      if (band.done) continue;
+      band.error = check_error(band.set, band.checks);
+      if (band.error <= 0.5 * tolerance || 2 * band.m > kMaxAzimuths) {
+        band.done = true;
+        continue;
+      }
+      std::vector<int> js;
+      for (int j = 1; j <= 2 * band.m - 1; j += 2)
+        if (!std::binary_search(band.check_js.begin(), band.check_js.end(), j)) js.push_back(j);
+      band.computed.insert(band.computed.end(), band.checks.begin(), band.checks.end());
+      rest.push_back({&band, 2 * band.m, js, &band.computed});
+    }
+    compute(rest);
+    for (Band& band : bands) {
+      if (band.done) continue;
+      std::sort(band.computed.begin(), band.computed.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+      band.m *= 2;
+      band.set = full_set(band.computed);
+    }
   }
-  azimuth_tables_ = std::move(set);
+  for (Band& band : bands) {
+    azimuth_error_ = std::max(azimuth_error_, band.error);
+    azimuth_bands_.push_back({deg_to_rad(band.hi_deg), std::move(band.set)});
+  }
 }
 
 void RhoSurfTable::build_panels(const std::function<double(double)>& albedo, std::vector<Panel>& panels,
                                 double tail_fraction, const std::vector<double>& initial_breaks_deg) {
   std::vector<std::vector<Panel>> out(1);
-  build_panels_batch({albedo}, out, tail_fraction, initial_breaks_deg);
+  build_panels_batch({albedo}, out, tail_fraction, {initial_breaks_deg});
   panels = std::move(out[0]);
 }
 
 void RhoSurfTable::build_panels_batch(const std::vector<std::function<double(double)>>& albedos,
                                       std::vector<std::vector<Panel>>& panels, double tail_fraction,
-                                      const std::vector<double>& initial_breaks_deg) {
+                                      const std::vector<std::vector<double>>& initial_breaks) {
   const double tolerance = tolerance_;
   // Values at the Lobatto points of degree kDegree; the points of degree kDegree/2 are every other one, so a
   // panel is first tried at the lower degree and refined without discarding any integral.
@@ -361,6 +407,7 @@ void RhoSurfTable::build_panels_batch(const std::vector<std::function<double(dou
   panels.assign(n_tables, {});
   std::vector<Pending> pending;
   for (size_t t = 0; t < n_tables; ++t) {
+    const std::vector<double>& initial_breaks_deg = initial_breaks[t];
     if (!initial_breaks_deg.empty()) {
       for (size_t i = 0; i + 1 < initial_breaks_deg.size(); ++i)
         pending.push_back({t, deg_to_rad(initial_breaks_deg[i]), deg_to_rad(initial_breaks_deg[i + 1]), false, {}});
@@ -422,15 +469,27 @@ double RhoSurfTable::specular_(double theta) const {
 }
 
 double RhoSurfTable::operator()(double theta, double phi) const {
-  if (azimuth_tables_.empty()) return (*this)(theta);
+  if (azimuth_bands_.empty()) return (*this)(theta);
   theta = std::clamp(theta, 0.0, 0.5 * kPi);
-  return specular_(theta) + interpolate_azimuth(azimuth_tables_, theta, phi);
+  return specular_(theta) + interpolate_azimuth(band_tables(theta), theta, phi);
 }
 
 double RhoSurfTable::at(Vec3 w) const {
   const double theta = std::atan2(std::hypot(w.x, w.y), w.z);
-  if (azimuth_tables_.empty()) return (*this)(theta);
+  if (azimuth_bands_.empty()) return (*this)(theta);
   return (*this)(theta, std::atan2(w.y, w.x));
+}
+
+const std::vector<std::pair<double, std::vector<RhoSurfTable::Panel>>>& RhoSurfTable::band_tables(double theta) const {
+  for (const auto& [hi, tables] : azimuth_bands_)
+    if (theta <= hi) return tables;
+  return azimuth_bands_.back().second;
+}
+
+int RhoSurfTable::azimuth_count() const {
+  size_t n = 0;
+  for (const auto& band : azimuth_bands_) n = std::max(n, band.second.size());
+  return static_cast<int>(n);
 }
 
 double RhoSurfTable::interpolate_azimuth(const std::vector<std::pair<double, std::vector<Panel>>>& tables, double theta,
@@ -450,7 +509,10 @@ double RhoSurfTable::interpolate_azimuth(const std::vector<std::pair<double, std
 }
 
 double RhoSurfTable::rough(double theta) const {
-  if (!azimuth_tables_.empty()) return interpolate_azimuth(azimuth_tables_, std::clamp(theta, 0.0, 0.5 * kPi), 0.0);
+  if (!azimuth_bands_.empty()) {
+    theta = std::clamp(theta, 0.0, 0.5 * kPi);
+    return interpolate_azimuth(band_tables(theta), theta, 0.0);
+  }
   return rough_from(panels_, theta);
 }
 

@@ -59,8 +59,11 @@ double rough_albedo(const EmbrechtsModel& model, Vec3 w_i, const RoughAlbedoOpti
 // its azimuths a = phi - phi0 are taken in [0, pi/2] only (M + 1 tables give the 2M-point interpolant). The set
 // (M = 8, 16, 32, 64) is validated a posteriori: 4 extra tables at midpoints between its azimuths, compared with
 // the interpolant at every Chebyshev node of their panels and halfway between; if the largest difference exceeds
-// 0.5 tolerance * max(rho_surf, 1e-3), M is doubled (the checked tables are reused). azimuth_error() is that
-// largest relative difference for the set kept (<= 0.5 tolerance unless M = 64 was not enough).
+// 0.5 tolerance * max(rho_surf, 1e-3), M is doubled (the checked tables are reused). M is chosen per band of
+// theta, [0, 65], [65, 85] and [85, 90] deg, since the azimuthal variation grows towards grazing incidence
+// (s_x/s_y = 0.7/2 at 1e-6: 16, 16 and 32 azimuths, 1545 integrals instead of 2429 with one M for all theta).
+// azimuth_error() is the largest relative difference over the bands (<= 0.5 tolerance unless M = 64 was not
+// enough).
 // (Direct evaluation on every call was tried first: an r-table with its exact Q0/Qd integrals needs ~10^4 values
 // at ~2 ms each.)
 // The dense isotropic BRDF grid is refused for anisotropic slopes (io/scene.cpp): its axes assume isotropy.
@@ -81,8 +84,9 @@ class RhoSurfTable {
   // The rough (incoherent) part alone.
   double rough(double theta) const;
   // True for anisotropic slopes (a 2D table); then use at(w) or operator()(theta, phi).
-  bool depends_on_azimuth() const { return !azimuth_tables_.empty(); }
-  int azimuth_count() const { return static_cast<int>(azimuth_tables_.size()); }
+  bool depends_on_azimuth() const { return !azimuth_bands_.empty(); }
+  // Azimuths of the interpolant (over one period) in the band of theta that needs the most.
+  int azimuth_count() const;
   double azimuth_error() const { return azimuth_error_; }
 
   int panel_count() const { return static_cast<int>(panels_.size()); }
@@ -104,15 +108,18 @@ class RhoSurfTable {
   void build_panels(const std::function<double(double)>& albedo, std::vector<Panel>& panels,
                     double tail_fraction = 0.05, const std::vector<double>& initial_breaks_deg = {});
   // The same for several tables at once (the azimuths of the 2D table), refined in common rounds.
+  // initial_breaks[t]: table t's initial panel breaks (degrees, increasing); empty for the default.
   void build_panels_batch(const std::vector<std::function<double(double)>>& albedos,
                           std::vector<std::vector<Panel>>& panels, double tail_fraction,
-                          const std::vector<double>& initial_breaks_deg);
+                          const std::vector<std::vector<double>>& initial_breaks);
   static constexpr double kTailFraction2D = 0.25, kQuadratureFraction2D = 0.3;  // anisotropic tables
   static double rough_from(const std::vector<Panel>& panels, double theta);
   static double interpolate_azimuth(const std::vector<std::pair<double, std::vector<Panel>>>& tables, double theta,
                                     double phi);
   std::vector<Panel> panels_;
-  std::vector<std::pair<double, std::vector<Panel>>> azimuth_tables_;  // (phi_j, theta table), anisotropic only
+  // Anisotropic only: bands of theta (upper end in radians, increasing) with their (phi_j, theta table) sets.
+  std::vector<std::pair<double, std::vector<std::pair<double, std::vector<Panel>>>>> azimuth_bands_;
+  const std::vector<std::pair<double, std::vector<Panel>>>& band_tables(double theta) const;
   double azimuth_error_ = 0.0;
   double alpha_s_ = 0.0;
   RefractiveIndex ior_;
