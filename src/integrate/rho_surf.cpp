@@ -486,6 +486,12 @@ const std::vector<std::pair<double, std::vector<RhoSurfTable::Panel>>>& RhoSurfT
   return azimuth_bands_.back().second;
 }
 
+std::vector<std::pair<double, int>> RhoSurfTable::band_azimuth_counts() const {
+  std::vector<std::pair<double, int>> out;
+  for (const auto& [hi, tables] : azimuth_bands_) out.emplace_back(hi * 180.0 / kPi, static_cast<int>(tables.size()));
+  return out;
+}
+
 int RhoSurfTable::azimuth_count() const {
   size_t n = 0;
   for (const auto& band : azimuth_bands_) n = std::max(n, band.second.size());

@@ -87,6 +87,8 @@ class RhoSurfTable {
   bool depends_on_azimuth() const { return !azimuth_bands_.empty(); }
   // Azimuths of the interpolant (over one period) in the band of theta that needs the most.
   int azimuth_count() const;
+  // Per band of theta (anisotropic only): (upper end of the band in degrees, azimuths over one period).
+  std::vector<std::pair<double, int>> band_azimuth_counts() const;
   double azimuth_error() const { return azimuth_error_; }
 
   int panel_count() const { return static_cast<int>(panels_.size()); }
