@@ -85,6 +85,17 @@ void stream_grid(Brdf4DWriter& writer, PlaneRecords& rec, const JobResult& job, 
   rep.rho_seconds = since(tr);
   if (stop_requested(stop)) throw Interrupted("interrupted before the 4D grid");
   for (std::uint8_t d : rec.done) rep.planes_resumed += d != 0;
+  // The writer stores each plane on its own thread, with `rec` and the checkpoint in use there: whatever ends the
+  // loop early, that thread is done before the exception leaves (and destroys them).
+  struct WaitForWriter {
+    Brdf4DWriter& w;
+    ~WaitForWriter() {
+      try {
+        w.wait();  // after finish() nothing is pending; an unwinding run keeps its own error
+      } catch (...) {
+      }
+    }
+  } wait_for_writer{writer};
   const Grid4DStats st = compute_brdf_grid4d(
       *job.model, axes, scene.tolerance, job.threads,
       [&](const Plane4D& plane) {
