@@ -118,6 +118,9 @@ rb_layer(rb_grids grids rb_integrate rb_scatter OpenMP::OpenMP_CXX)
 # file tests for NaN or infinity.
 set_source_files_properties(src/grids/brdf_grid.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-ffinite-math-only;-fno-signed-zeros")
 set_source_files_properties(src/grids/brdf_grid4d.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-ffinite-math-only;-fno-signed-zeros")
+# The rough-albedo kernel of Gaussian slopes: sqrt of non-negative arguments only, no FP exceptions relied on
+# (-fno-trapping-math lets GCC if-convert its selects, so that the loop vectorises).
+set_source_files_properties(src/integrate/rough_albedo_gaussian_kernel.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 rb_layer(rb_io io rb_grids hdf5_c fmt::fmt nlohmann_json::nlohmann_json)
 # The 4D grid writer compresses chunks itself (in parallel) and hands them to H5Dwrite_chunk.
 find_package(ZLIB REQUIRED)

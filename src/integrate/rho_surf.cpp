@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "integrate/quadrature.h"
+#include "integrate/rough_albedo_gaussian_kernel.h"
 #include "model/anisotropic_gaussian_slopes.h"
 #include "model/polynomial_rules.h"
 #include "model/geometry.h"
@@ -69,6 +71,10 @@ double rough_albedo(const EmbrechtsModel& model, double theta1, double phi1, con
   const double q_ii = wi_u * wi_u * inv_sx2 + wi_v * wi_v * inv_sy2;
 
   const QuadratureRule gl = gauss_legendre(options.radial_order > 0 ? options.radial_order : radial_order(options.tolerance));
+  // Gaussian slopes: every node of a ray in one vectorised batch (same rule, same nodes, same sum to rounding).
+  const std::optional<GaussianAlbedoKernel> kernel =
+      options.force_general ? std::nullopt : gaussian_albedo_kernel(model, w_i);
+  std::vector<double> node_g, node_weight, node_value;
 
   // Radial integral along slope direction psi (from the plane of incidence).
   std::vector<double> breaks;
@@ -147,6 +153,24 @@ double rough_albedo(const EmbrechtsModel& model, double theta1, double phi1, con
     std::sort(breaks.begin(), breaks.end());
     const int pieces = static_cast<int>(breaks.size()) - 1;
     double sum = 0.0;
+    if (kernel) {
+      const size_t order = gl.nodes.size();
+      node_g.resize(pieces * order);
+      node_weight.resize(pieces * order);
+      node_value.resize(pieces * order);
+      for (int k = 0; k < pieces; ++k) {
+        const double a = breaks[k], b = breaks[k + 1];
+        const double half = 0.5 * (b - a), mid = 0.5 * (a + b);
+        for (size_t j = 0; j < order; ++j) {
+          const double g = mid + half * gl.nodes[j];
+          node_g[k * order + j] = g;
+          node_weight[k * order + j] = gl.weights[j] * half * g;
+        }
+      }
+      gaussian_albedo_integrand(*kernel, ex, ey, node_g.data(), node_g.size(), node_value.data());
+      for (size_t j = 0; j < node_g.size(); ++j) sum += node_weight[j] * node_value[j];
+      return sum;
+    }
     for (int k = 0; k < pieces; ++k) {
       const double a = breaks[k], b = breaks[k + 1];
       const double half = 0.5 * (b - a), mid = 0.5 * (a + b);

@@ -39,6 +39,10 @@ struct RoughAlbedoOptions {
   // against the adaptive rule at 1e-11) and adaptive Gauss-Kronrod for tighter tolerances; -1 forces adaptive.
   int psi_order = 0;
   int radial_order = 0;     // 0: from the tolerance; n > 0: n-point Gauss-Legendre per radial piece
+  // Gaussian slopes (isotropic or anisotropic) with a real index and eq. (4) or C1 C2 use a vectorised integrand
+  // (integrate/rough_albedo_gaussian_kernel.h), equal to the general one to rounding; true forces the general
+  // per-node integrand (EmbrechtsModel::rough_albedo_integrand), the reference the tests compare with.
+  bool force_general = false;
 };
 
 // Directional albedo of the rough term alone for incidence angle theta1 in [0, pi/2] (limit at pi/2), incidence

@@ -1,0 +1,72 @@
+// Micro-benchmarks of the rough directional albedo (integrate/rho_surf.h): the 2D rho_surf table of an anisotropic
+// Gaussian (what the 4D grid job and anisotropic r-tables build first) and single integrals at a few incidences.
+// Run with OMP_NUM_THREADS=1 for CPU-time comparisons.
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "integrate/rho_surf.h"
+#include "model/anisotropic_gaussian_slopes.h"
+#include "model/geometry.h"
+
+using namespace rb;
+
+namespace {
+
+EmbrechtsModel anisotropic_model(ShadowingCombination c = ShadowingCombination::embrechts_eq4) {
+  SurfaceParams p;
+  p.ior = {1.5, 0.0};
+  p.shadowing = c;
+  return EmbrechtsModel(p, std::make_shared<AnisotropicGaussianSlopes>(0.7, 2.0, deg_to_rad(20.0)));
+}
+
+EmbrechtsModel isotropic_model(double s) {
+  SurfaceParams p;
+  p.ior = {1.5, 0.0};
+  p.s = s;
+  return EmbrechtsModel(p);
+}
+
+}  // namespace
+
+static void BM_RhoSurfTableAnisotropic(benchmark::State& state) {
+  const EmbrechtsModel model = anisotropic_model();
+  int evaluations = 0;
+  for (auto _ : state) {
+    RhoSurfTable table(model, 1e-6);
+    evaluations = table.evaluations();
+    benchmark::DoNotOptimize(table.azimuth_count());
+  }
+  state.counters["integrals"] = evaluations;
+}
+BENCHMARK(BM_RhoSurfTableAnisotropic)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+
+static void BM_RhoSurfTableIsotropic(benchmark::State& state) {
+  const EmbrechtsModel model = isotropic_model(1.0);
+  for (auto _ : state) {
+    RhoSurfTable table(model, 1e-6);
+    benchmark::DoNotOptimize(table.panel_count());
+  }
+}
+BENCHMARK(BM_RhoSurfTableIsotropic)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+
+// One integral at tolerance 3e-7 (the 2D table's quadrature tolerance), incidence theta (deg) = range(0).
+static void BM_RoughAlbedoAnisotropic(benchmark::State& state) {
+  const EmbrechtsModel model = anisotropic_model();
+  RoughAlbedoOptions opt;
+  opt.tolerance = 3e-7;
+  const double theta = deg_to_rad(static_cast<double>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(rough_albedo(model, theta, 0.3, opt));
+}
+BENCHMARK(BM_RoughAlbedoAnisotropic)->Arg(0)->Arg(45)->Arg(85)->Arg(89)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
+
+static void BM_RoughAlbedoIsotropic(benchmark::State& state) {
+  const EmbrechtsModel model = isotropic_model(1.0);
+  RoughAlbedoOptions opt;
+  opt.tolerance = 1e-7;
+  const double theta = deg_to_rad(static_cast<double>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(rough_albedo(model, theta, opt));
+}
+BENCHMARK(BM_RoughAlbedoIsotropic)->Arg(0)->Arg(45)->Arg(85)->Arg(89)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
+
+BENCHMARK_MAIN();

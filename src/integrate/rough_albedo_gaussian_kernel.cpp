@@ -1,0 +1,137 @@
+#include "integrate/rough_albedo_gaussian_kernel.h"
+
+// Compiled with -fno-math-errno -fno-trapping-math (CMakeLists.txt): sqrt is then an instruction GCC can vectorise
+// (sqrtpd), and the selects of the node loop are if-converted (no FP exception is relied on).
+// Every sqrt here sees a non-negative argument (selected before the call).
+#include <algorithm>
+#include <cmath>
+
+#include "grids/vector_exp.h"
+#include "model/anisotropic_gaussian_slopes.h"
+#include "model/gaussian_slopes.h"
+
+namespace rb {
+
+namespace {
+constexpr double kInvTwoSqrtPi = 0.28209479177387814347;  // 1 / (2 sqrt(pi))
+constexpr std::size_t kChunk = 64;                         // nodes per pass (stack arrays)
+}  // namespace
+
+std::optional<GaussianAlbedoKernel> gaussian_albedo_kernel(const EmbrechtsModel& model, Vec3 w_i) {
+  const SurfaceParams& p = model.params();
+  if (p.ior.k != 0.0 || p.ior.n == 1.0) return std::nullopt;
+  if (p.shadowing != ShadowingCombination::embrechts_eq4 && p.shadowing != ShadowingCombination::smith_uncorrelated)
+    return std::nullopt;
+  GaussianAlbedoKernel k;
+  if (const auto* g = dynamic_cast<const GaussianSlopes*>(&model.slopes())) {
+    k.sx2 = k.sy2 = g->s() * g->s();
+    k.norm = k.sx2 * kInvPi;
+  } else if (const auto* a = dynamic_cast<const AnisotropicGaussianSlopes*>(&model.slopes())) {
+    k.sx2 = a->s_x() * a->s_x();
+    k.sy2 = a->s_y() * a->s_y();
+    k.norm = a->s_x() * a->s_y() * kInvPi;
+    k.cos0 = std::cos(a->orientation());
+    k.sin0 = std::sin(a->orientation());
+  } else {
+    return std::nullopt;
+  }
+  k.inv_sx2 = 1.0 / k.sx2;
+  k.inv_sy2 = 1.0 / k.sy2;
+  k.amplitude = model.rough_amplitude();
+  k.n = p.ior.n;
+  k.eq4 = p.shadowing == ShadowingCombination::embrechts_eq4;
+  k.c1 = w_i.z;
+  k.wi_u = k.cos0 * w_i.x + k.sin0 * w_i.y;
+  k.wi_v = -k.sin0 * w_i.x + k.cos0 * w_i.y;
+  const double s1 = std::sqrt(w_i.x * w_i.x + w_i.y * w_i.y);
+  k.inv_s1 = s1 > 0.0 ? 1.0 / s1 : 0.0;
+  const Masking m_i = model.slopes().masking(w_i);
+  k.d1 = m_i.cos_theta + m_i.cos_lambda;
+  return k;
+}
+
+void erfc_or_zero(const double* x, std::size_t count, double* out) {
+  for (std::size_t j = 0; j < count; ++j) out[j] = x[j] >= 0.0 ? std::erfc(x[j]) : 0.0;
+}
+
+void gaussian_albedo_integrand(const GaussianAlbedoKernel& k, double ex, double ey, const double* g, std::size_t count,
+                               double* out) {
+  // Ray constants: the texture-frame direction, the density exponent per g^2, e . w_i_xy.
+  const double eu = k.cos0 * ex + k.sin0 * ey, ev = -k.sin0 * ex + k.cos0 * ey;
+  const double e_per_g2 = k.sx2 * eu * eu + k.sy2 * ev * ev;
+  const double b = eu * k.wi_u + ev * k.wi_v;
+  const double c1 = k.c1, wi_u = k.wi_u, wi_v = k.wi_v, inv_s1 = k.inv_s1, d1 = k.d1;
+  const double inv_sx2 = k.inv_sx2, inv_sy2 = k.inv_sy2, norm_amp = k.norm * k.amplitude;
+  const double n2 = k.n * k.n, nm1 = (k.n - 1.0) * (k.n + 1.0);
+  const double eq4 = k.eq4 ? 1.0 : 0.0, phi_on = inv_s1 > 0.0 ? 1.0 : 0.0;
+  alignas(16) double a_arr[kChunk], erfc_arr[kChunk], c2_arr[kChunk], lam_arr[kChunk], pre_arr[kChunk],
+      den_arr[kChunk], k_arr[kChunk];
+  for (std::size_t start = 0; start < count; start += kChunk) {
+    const std::size_t m = std::min(kChunk, count - start);
+    const double* gg = g + start;
+    // Pass 1: geometry, density, Fresnel, K(phi), the exp part of Lambda(w_o).
+    // Masks are doubles (1 or 0) and every condition a comparison of doubles: GCC then if-converts the loop.
+#pragma omp simd
+    for (std::size_t j = 0; j < m; ++j) {
+      const double gj = gg[j], g2 = gj * gj;
+      const double e = g2 * e_per_g2;
+      const double pdf_amp = norm_amp * exp_vectorisable(-(e > 700.0 ? 700.0 : e));
+      const double len2 = 1.0 + g2;
+      const double proj = c1 - gj * b;  // (w_i . m) |n|
+      const double t = proj / len2;
+      const double c2_raw = 2.0 * t - c1;
+      const double ok = (e <= 700.0 ? 1.0 : 0.0) * (proj > 0.0 ? 1.0 : 0.0) * (c2_raw > 0.0 ? 1.0 : 0.0);
+      const double tg = -2.0 * t * gj;
+      const double ou = tg * eu - wi_u, ov = tg * ev - wi_v;  // w_o, horizontal, texture frame
+      const double c2_clamped = c2_raw < 1.0 ? c2_raw : 1.0;
+      const double c2 = ok > 0.5 ? c2_clamped : 1.0;
+      const double h2 = ou * ou + ov * ov;  // sin^2(theta_o)
+      const double q = ou * ou * inv_sx2 + ov * ov * inv_sy2;
+      const double sq = std::sqrt(q > 0.0 ? q : 1.0);  // q = 0: w_o is the zenith, Lambda = 0
+      const double a = c2 / sq;
+      const double lam = ok * (q > 0.0 ? 1.0 : 0.0) * (a <= 26.0 ? 1.0 : 0.0);
+      const double a2_clamped = a * a > 700.0 ? 700.0 : a * a;
+      const double lam_e = sq * exp_vectorisable(-a2_clamped) * kInvTwoSqrtPi;
+      const double lam_exp = lam > 0.5 ? lam_e : 0.0;
+      // Fresnel at cos(delta_i) = sqrt(proj t), as one quotient.
+      const double pt_raw = proj * t;
+      const double pt = ok > 0.5 ? pt_raw : 1.0;
+      const double cs = std::sqrt(pt), c = cs < 1.0 ? cs : 1.0;
+      const double w = std::sqrt(nm1 + c * c);
+      const double a1 = c - w, a2 = c + w, b1 = n2 * c - w, b2 = n2 * c + w;
+      const double f_num = 0.5 * (a1 * a1 * b2 * b2 + b1 * b1 * a2 * a2), f_den = a2 * a2 * b2 * b2;
+      // K(phi) of eq. (4): cos(phi) = -(w_i,xy . w_o,xy) / (|w_i,xy| |w_o,xy|), 1 where either is vertical.
+      const double hp = h2 * phi_on;
+      const double cphi_raw = -(wi_u * ou + wi_v * ov) * inv_s1 / std::sqrt(hp > 0.0 ? hp : 1.0);
+      const double cphi_hi = cphi_raw > 1.0 ? 1.0 : cphi_raw;
+      const double cphi_clamped = cphi_hi < -1.0 ? -1.0 : cphi_hi;
+      const double cphi = hp > 0.0 ? cphi_clamped : 1.0;
+      const double hk_raw = 0.5 * (1.0 + cphi), hk = hk_raw < 0.0 ? 0.0 : hk_raw;
+      const double kk = eq4 * (hk * std::sqrt(hk)) + (1.0 - eq4);
+      a_arr[j] = lam > 0.5 ? a : -1.0;
+      c2_arr[j] = c2;
+      lam_arr[j] = lam_exp;
+      k_arr[j] = kk;
+      const double pre = pdf_amp * proj * c2 * f_num;
+      pre_arr[j] = ok > 0.5 ? pre : 0.0;
+      den_arr[j] = f_den;
+    }
+    // Pass 2: erfc where Lambda(w_o) needs it.
+    erfc_or_zero(a_arr, m, erfc_arr);
+    // Pass 3: d2 = cos2 (1 + Lambda2) and eq. (4) over cos1 cos2:
+    //   K / (d1 d2) + (1 - K) / max(d1 cos2, d2 cos1) = (K M + (1 - K) d1 d2) / (d1 d2 M).
+    double* o = out + start;
+#pragma omp simd
+    for (std::size_t j = 0; j < m; ++j) {
+      const double c2 = c2_arr[j];
+      const double cl_raw = lam_arr[j] - 0.5 * c2 * erfc_arr[j];
+      const double d2 = c2 + (cl_raw > 0.0 ? cl_raw : 0.0);
+      const double x = d1 * c2, y = d2 * c1, mx = x > y ? x : y;
+      const double kk = k_arr[j];
+      const double dd = d1 * d2;
+      o[j] = pre_arr[j] * (kk * mx + (1.0 - kk) * dd) / (den_arr[j] * dd * mx);
+    }
+  }
+}
+
+}  // namespace rb
