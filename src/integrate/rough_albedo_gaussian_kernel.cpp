@@ -63,6 +63,7 @@ void gaussian_albedo_integrand(const GaussianAlbedoKernel& k, double ex, double 
   const double c1 = k.c1, wi_u = k.wi_u, wi_v = k.wi_v, inv_s1 = k.inv_s1, d1 = k.d1;
   const double inv_sx2 = k.inv_sx2, inv_sy2 = k.inv_sy2, norm_amp = k.norm * k.amplitude;
   const double n2 = k.n * k.n, nm1 = (k.n - 1.0) * (k.n + 1.0);
+  const double np1 = n2 + 1.0, half_nm1_sq = 0.5 * nm1 * nm1;
   const double eq4 = k.eq4 ? 1.0 : 0.0, phi_on = inv_s1 > 0.0 ? 1.0 : 0.0;
   alignas(16) double a_arr[kChunk], erfc_arr[kChunk], c2_arr[kChunk], lam_arr[kChunk], pre_arr[kChunk],
       den_arr[kChunk], k_arr[kChunk];
@@ -93,13 +94,18 @@ void gaussian_albedo_integrand(const GaussianAlbedoKernel& k, double ex, double 
       const double a2_clamped = a * a > 700.0 ? 700.0 : a * a;
       const double lam_e = sq * exp_vectorisable(-a2_clamped) * kInvTwoSqrtPi;
       const double lam_exp = lam > 0.5 ? lam_e : 0.0;
-      // Fresnel at cos(delta_i) = sqrt(proj t), as one quotient.
+      // Fresnel at c = cos(delta_i) = sqrt(proj t), as one quotient and without the cancellation of
+      // c - n cos_t and n^2 c - n cos_t for n -> 1 (w = n cos_t, w^2 = (n^2 - 1) + c^2):
+      //   c - w = -(n^2 - 1) / (c + w),  n^2 c - w = (n^2 - 1) ((n^2 + 1) c^2 - 1) / (n^2 c + w),
+      //   rho_s = (r_s^2 + r_p^2) / 2 = (n^2 - 1)^2 (B^4 + X^2 A^4) / (2 A^4 B^4),  A = c + w, B = n^2 c + w,
+      // X = (n^2 + 1) c^2 - 1 (zero at Brewster's angle).
       const double pt_raw = proj * t;
       const double pt = ok > 0.5 ? pt_raw : 1.0;
       const double cs = std::sqrt(pt), c = cs < 1.0 ? cs : 1.0;
       const double w = std::sqrt(nm1 + c * c);
-      const double a1 = c - w, a2 = c + w, b1 = n2 * c - w, b2 = n2 * c + w;
-      const double f_num = 0.5 * (a1 * a1 * b2 * b2 + b1 * b1 * a2 * a2), f_den = a2 * a2 * b2 * b2;
+      const double fa = c + w, fb = n2 * c + w, fx = np1 * (c * c) - 1.0;
+      const double fa2 = fa * fa, fb2 = fb * fb, fa4 = fa2 * fa2, fb4 = fb2 * fb2;
+      const double f_num = half_nm1_sq * (fb4 + fx * fx * fa4), f_den = fa4 * fb4;
       // K(phi) of eq. (4): cos(phi) = -(w_i,xy . w_o,xy) / (|w_i,xy| |w_o,xy|), 1 where either is vertical.
       const double hp = h2 * phi_on;
       const double cphi_raw = -(wi_u * ou + wi_v * ov) * inv_s1 / std::sqrt(hp > 0.0 ? hp : 1.0);

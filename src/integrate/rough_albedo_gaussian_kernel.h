@@ -11,13 +11,16 @@
 //    Q = w_o,u^2 / s_x^2 + w_o,v^2 / s_y^2 (texture frame) and sin^2(theta_o) = |w_o,xy|^2, s_e^2 = |w_o,xy|^2 / Q,
 //    so a = s_e cot(theta_o) = cos2 / sqrt(Q) and sin / (2 s_e sqrt(pi)) = sqrt(Q) / (2 sqrt(pi)):
 //      cos2 Lambda = sqrt(Q) exp(-a^2) / (2 sqrt(pi)) - cos2 erfc(a) / 2;
-//  - Fresnel (real n) as one quotient, and eq. (4) over cos1 cos2 with min(C1, C2) / (cos1 cos2) =
+//  - Fresnel (real n) as one quotient, written without the cancellation of the general form as n -> 1 (there the
+//    general code loses ~ eps 2 c^2 / (n^2 - 1) relative: 1e-10 at n = 1.000001; this kernel does not), and eq. (4) over cos1 cos2 with min(C1, C2) / (cos1 cos2) =
 //    1 / max(d1 cos2, d2 cos1) (d = cos (1 + Lambda)) as one more quotient, the two joined in one division;
 //  - exp by exp_vectorisable (grids/vector_exp.h, <= 2 ulp); erfc by std::erfc in a separate scalar pass over
 //    the nodes whose a <= 26 (beyond, the general code sets Lambda = 0 too).
 // Nodes whose facet faces away from w_i (w_i . m <= 0), whose w_o leaves below the horizon, or whose density
 // exponent exceeds 700 (w < 1e-304: zero for every purpose) give exactly 0 (selected, not branched).
-// The results equal the general code's node by node to rounding (tests/integrate/test_rough_albedo_kernel.cpp).
+// The results equal the general code's node by node to rounding, up to the conditioning both share (the
+// difference w_o.z = 2 (w_i.m) m_z - cos1 at grazing w_o, the density exp(-e) for large exponents e) and the
+// general code's own Fresnel cancellation for n -> 1 (tests/integrate/test_rough_albedo_kernel.cpp).
 #include <cstddef>
 #include <optional>
 
