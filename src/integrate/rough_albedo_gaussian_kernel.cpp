@@ -54,6 +54,15 @@ void erfc_or_zero(const double* x, std::size_t count, double* out) {
   for (std::size_t j = 0; j < count; ++j) out[j] = x[j] >= 0.0 ? std::erfc(x[j]) : 0.0;
 }
 
+// x86-64: an AVX2 clone (4 lanes instead of SSE2's 2) chosen at load time where the processor has it. AVX2 without
+// FMA: the same IEEE operations lane by lane, so both clones give bit-identical results (no contraction).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define RB_KERNEL_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define RB_KERNEL_CLONES
+#endif
+
+RB_KERNEL_CLONES
 void gaussian_albedo_integrand(const GaussianAlbedoKernel& k, double ex, double ey, const double* g, std::size_t count,
                                double* out) {
   // Ray constants: the texture-frame direction, the density exponent per g^2, e . w_i_xy.
