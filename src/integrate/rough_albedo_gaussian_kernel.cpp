@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "grids/vector_exp.h"
+#include "integrate/erfc_vectorisable.h"
 #include "model/anisotropic_gaussian_slopes.h"
 #include "model/gaussian_slopes.h"
 
@@ -14,7 +14,6 @@ namespace rb {
 
 namespace {
 constexpr double kInvTwoSqrtPi = 0.28209479177387814347;  // 1 / (2 sqrt(pi))
-constexpr std::size_t kChunk = 64;                         // nodes per pass (stack arrays)
 }  // namespace
 
 std::optional<GaussianAlbedoKernel> gaussian_albedo_kernel(const EmbrechtsModel& model, Vec3 w_i) {
@@ -50,10 +49,6 @@ std::optional<GaussianAlbedoKernel> gaussian_albedo_kernel(const EmbrechtsModel&
   return k;
 }
 
-void erfc_or_zero(const double* x, std::size_t count, double* out) {
-  for (std::size_t j = 0; j < count; ++j) out[j] = x[j] >= 0.0 ? std::erfc(x[j]) : 0.0;
-}
-
 // x86-64: an AVX2 clone (4 lanes instead of SSE2's 2) chosen at load time where the processor has it. AVX2 without
 // FMA: the same IEEE operations lane by lane, so both clones give bit-identical results (no contraction).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
@@ -74,78 +69,59 @@ void gaussian_albedo_integrand(const GaussianAlbedoKernel& k, double ex, double 
   const double n2 = k.n * k.n, nm1 = (k.n - 1.0) * (k.n + 1.0);
   const double np1 = n2 + 1.0, half_nm1_sq = 0.5 * nm1 * nm1;
   const double eq4 = k.eq4 ? 1.0 : 0.0, phi_on = inv_s1 > 0.0 ? 1.0 : 0.0;
-  alignas(16) double a_arr[kChunk], erfc_arr[kChunk], c2_arr[kChunk], lam_arr[kChunk], pre_arr[kChunk],
-      den_arr[kChunk], k_arr[kChunk];
-  for (std::size_t start = 0; start < count; start += kChunk) {
-    const std::size_t m = std::min(kChunk, count - start);
-    const double* gg = g + start;
-    // Pass 1: geometry, density, Fresnel, K(phi), the exp part of Lambda(w_o).
-    // Masks are doubles (1 or 0) and every condition a comparison of doubles: GCC then if-converts the loop.
-#pragma omp simd
-    for (std::size_t j = 0; j < m; ++j) {
-      const double gj = gg[j], g2 = gj * gj;
-      const double e = g2 * e_per_g2;
-      const double pdf_amp = norm_amp * exp_vectorisable(-(e > 700.0 ? 700.0 : e));
-      const double len2 = 1.0 + g2;
-      const double proj = c1 - gj * b;  // (w_i . m) |n|
-      const double t = proj / len2;
-      const double c2_raw = 2.0 * t - c1;
-      const double ok = (e <= 700.0 ? 1.0 : 0.0) * (proj > 0.0 ? 1.0 : 0.0) * (c2_raw > 0.0 ? 1.0 : 0.0);
-      const double tg = -2.0 * t * gj;
-      const double ou = tg * eu - wi_u, ov = tg * ev - wi_v;  // w_o, horizontal, texture frame
-      const double c2_clamped = c2_raw < 1.0 ? c2_raw : 1.0;
-      const double c2 = ok > 0.5 ? c2_clamped : 1.0;
-      const double h2 = ou * ou + ov * ov;  // sin^2(theta_o)
-      const double q = ou * ou * inv_sx2 + ov * ov * inv_sy2;
-      const double sq = std::sqrt(q > 0.0 ? q : 1.0);  // q = 0: w_o is the zenith, Lambda = 0
-      const double a = c2 / sq;
-      const double lam = ok * (q > 0.0 ? 1.0 : 0.0) * (a <= 26.0 ? 1.0 : 0.0);
-      const double a2_clamped = a * a > 700.0 ? 700.0 : a * a;
-      const double lam_e = sq * exp_vectorisable(-a2_clamped) * kInvTwoSqrtPi;
-      const double lam_exp = lam > 0.5 ? lam_e : 0.0;
-      // Fresnel at c = cos(delta_i) = sqrt(proj t), as one quotient and without the cancellation of
-      // c - n cos_t and n^2 c - n cos_t for n -> 1 (w = n cos_t, w^2 = (n^2 - 1) + c^2):
-      //   c - w = -(n^2 - 1) / (c + w),  n^2 c - w = (n^2 - 1) ((n^2 + 1) c^2 - 1) / (n^2 c + w),
-      //   rho_s = (r_s^2 + r_p^2) / 2 = (n^2 - 1)^2 (B^4 + X^2 A^4) / (2 A^4 B^4),  A = c + w, B = n^2 c + w,
-      // X = (n^2 + 1) c^2 - 1 (zero at Brewster's angle).
-      const double pt_raw = proj * t;
-      const double pt = ok > 0.5 ? pt_raw : 1.0;
-      const double cs = std::sqrt(pt), c = cs < 1.0 ? cs : 1.0;
-      const double w = std::sqrt(nm1 + c * c);
-      const double fa = c + w, fb = n2 * c + w, fx = np1 * (c * c) - 1.0;
-      const double fa2 = fa * fa, fb2 = fb * fb, fa4 = fa2 * fa2, fb4 = fb2 * fb2;
-      const double f_num = half_nm1_sq * (fb4 + fx * fx * fa4), f_den = fa4 * fb4;
-      // K(phi) of eq. (4): cos(phi) = -(w_i,xy . w_o,xy) / (|w_i,xy| |w_o,xy|), 1 where either is vertical.
-      const double hp = h2 * phi_on;
-      const double cphi_raw = -(wi_u * ou + wi_v * ov) * inv_s1 / std::sqrt(hp > 0.0 ? hp : 1.0);
-      const double cphi_hi = cphi_raw > 1.0 ? 1.0 : cphi_raw;
-      const double cphi_clamped = cphi_hi < -1.0 ? -1.0 : cphi_hi;
-      const double cphi = hp > 0.0 ? cphi_clamped : 1.0;
-      const double hk_raw = 0.5 * (1.0 + cphi), hk = hk_raw < 0.0 ? 0.0 : hk_raw;
-      const double kk = eq4 * (hk * std::sqrt(hk)) + (1.0 - eq4);
-      a_arr[j] = lam > 0.5 ? a : -1.0;
-      c2_arr[j] = c2;
-      lam_arr[j] = lam_exp;
-      k_arr[j] = kk;
-      const double pre = pdf_amp * proj * c2 * f_num;
-      pre_arr[j] = ok > 0.5 ? pre : 0.0;
-      den_arr[j] = f_den;
-    }
-    // Pass 2: erfc where Lambda(w_o) needs it.
-    erfc_or_zero(a_arr, m, erfc_arr);
-    // Pass 3: d2 = cos2 (1 + Lambda2) and eq. (4) over cos1 cos2:
-    //   K / (d1 d2) + (1 - K) / max(d1 cos2, d2 cos1) = (K M + (1 - K) d1 d2) / (d1 d2 M).
-    double* o = out + start;
-#pragma omp simd
-    for (std::size_t j = 0; j < m; ++j) {
-      const double c2 = c2_arr[j];
-      const double cl_raw = lam_arr[j] - 0.5 * c2 * erfc_arr[j];
-      const double d2 = c2 + (cl_raw > 0.0 ? cl_raw : 0.0);
-      const double x = d1 * c2, y = d2 * c1, mx = x > y ? x : y;
-      const double kk = k_arr[j];
-      const double dd = d1 * d2;
-      o[j] = pre_arr[j] * (kk * mx + (1.0 - kk) * dd) / (den_arr[j] * dd * mx);
-    }
+  // Masks are doubles (1 or 0) and every condition a comparison of doubles: GCC then if-converts the loop.
+#pragma omp simd simdlen(8)
+  for (std::size_t j = 0; j < count; ++j) {
+    const double gj = g[j], g2 = gj * gj;
+    const double e = g2 * e_per_g2;
+    const double pdf_amp = norm_amp * exp_short_latency(-(e > 700.0 ? 700.0 : e));
+    const double len2 = 1.0 + g2;
+    const double proj = c1 - gj * b;  // (w_i . m) |n|
+    const double t = proj / len2;
+    const double c2_raw = 2.0 * t - c1;
+    const double ok = (e <= 700.0 ? 1.0 : 0.0) * (proj > 0.0 ? 1.0 : 0.0) * (c2_raw > 0.0 ? 1.0 : 0.0);
+    const double tg = -2.0 * t * gj;
+    const double ou = tg * eu - wi_u, ov = tg * ev - wi_v;  // w_o, horizontal, texture frame
+    const double c2_clamped = c2_raw < 1.0 ? c2_raw : 1.0;
+    const double c2 = ok > 0.5 ? c2_clamped : 1.0;
+    const double h2 = ou * ou + ov * ov;  // sin^2(theta_o)
+    const double q = ou * ou * inv_sx2 + ov * ov * inv_sy2;
+    // Masking of w_o, eq. (3): cos2 Lambda2 = exp(-a^2) (sqrt(Q) / (2 sqrt(pi)) - cos2 erfcx(a) / 2); the
+    // general code's erfc(a) is exp(-a^2) erfcx(a), whose exponent rounding (a^2 eps) is below 1e-17 of d2.
+    const double sq = std::sqrt(q > 0.0 ? q : 1.0);  // q = 0: w_o is the zenith, Lambda = 0
+    const double a = c2 / sq;
+    const double lam = ok * (q > 0.0 ? 1.0 : 0.0) * (a <= 26.0 ? 1.0 : 0.0);
+    const double a_clamped = a < 26.0 ? a : 26.0;
+    const double exp_a2 = exp_short_latency(-(a_clamped * a_clamped));
+    const double cl_raw = exp_a2 * (sq * kInvTwoSqrtPi - 0.5 * c2 * erfcx_vectorisable(a_clamped));
+    const double cl = lam > 0.5 ? (cl_raw > 0.0 ? cl_raw : 0.0) : 0.0;
+    const double d2 = c2 + cl;  // cos2 (1 + Lambda2)
+    // Fresnel at c = cos(delta_i) = sqrt(proj t), as one quotient and without the cancellation of
+    // c - n cos_t and n^2 c - n cos_t for n -> 1 (w = n cos_t, w^2 = (n^2 - 1) + c^2):
+    //   c - w = -(n^2 - 1) / (c + w),  n^2 c - w = (n^2 - 1) ((n^2 + 1) c^2 - 1) / (n^2 c + w),
+    //   rho_s = (r_s^2 + r_p^2) / 2 = (n^2 - 1)^2 (B^4 + X^2 A^4) / (2 A^4 B^4),  A = c + w, B = n^2 c + w,
+    // X = (n^2 + 1) c^2 - 1 (zero at Brewster's angle).
+    const double pt_raw = proj * t;
+    const double pt = ok > 0.5 ? pt_raw : 1.0;
+    const double cs = std::sqrt(pt), c = cs < 1.0 ? cs : 1.0;
+    const double w = std::sqrt(nm1 + c * c);
+    const double fa = c + w, fb = n2 * c + w, fx = np1 * (c * c) - 1.0;
+    const double fa2 = fa * fa, fb2 = fb * fb, fa4 = fa2 * fa2, fb4 = fb2 * fb2;
+    const double f_num = half_nm1_sq * (fb4 + fx * fx * fa4), f_den = fa4 * fb4;
+    // K(phi) of eq. (4): cos(phi) = -(w_i,xy . w_o,xy) / (|w_i,xy| |w_o,xy|), 1 where either is vertical.
+    const double hp = h2 * phi_on;
+    const double cphi_raw = -(wi_u * ou + wi_v * ov) * inv_s1 / std::sqrt(hp > 0.0 ? hp : 1.0);
+    const double cphi_hi = cphi_raw > 1.0 ? 1.0 : cphi_raw;
+    const double cphi_clamped = cphi_hi < -1.0 ? -1.0 : cphi_hi;
+    const double cphi = hp > 0.0 ? cphi_clamped : 1.0;
+    const double hk_raw = 0.5 * (1.0 + cphi), hk = hk_raw < 0.0 ? 0.0 : hk_raw;
+    const double kk = eq4 * (hk * std::sqrt(hk)) + (1.0 - eq4);
+    // Eq. (4) over cos1 cos2: K / (d1 d2) + (1 - K) / max(d1 cos2, d2 cos1) = (K M + (1 - K) d1 d2) / (d1 d2 M),
+    // joined with Fresnel's quotient in one division.
+    const double x = d1 * c2, y = d2 * c1, mx = x > y ? x : y;
+    const double dd = d1 * d2;
+    const double value = pdf_amp * proj * c2 * f_num * (kk * mx + (1.0 - kk) * dd) / (f_den * dd * mx);
+    out[j] = ok > 0.5 ? value : 0.0;
   }
 }
 

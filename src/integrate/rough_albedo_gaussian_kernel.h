@@ -14,8 +14,8 @@
 //  - Fresnel (real n) as one quotient, written without the cancellation of the general form as n -> 1 (there the
 //    general code loses ~ eps 2 c^2 / (n^2 - 1) relative: 1e-10 at n = 1.000001; this kernel does not), and eq. (4) over cos1 cos2 with min(C1, C2) / (cos1 cos2) =
 //    1 / max(d1 cos2, d2 cos1) (d = cos (1 + Lambda)) as one more quotient, the two joined in one division;
-//  - exp by exp_vectorisable (grids/vector_exp.h, <= 2 ulp); erfc by std::erfc in a separate scalar pass over
-//    the nodes whose a <= 26 (beyond, the general code sets Lambda = 0 too).
+//  - exp by exp_short_latency, erfc(a) as exp(-a^2) erfcx(a) with erfcx_vectorisable (both in
+//    integrate/erfc_vectorisable.h) (Lambda = 0 for a > 26, as in the general code).
 // Nodes whose facet faces away from w_i (w_i . m <= 0), whose w_o leaves below the horizon, or whose density
 // exponent exceeds 700 (w < 1e-304: zero for every purpose) give exactly 0 (selected, not branched).
 // The results equal the general code's node by node to rounding, up to the conditioning both share (the
@@ -49,8 +49,5 @@ std::optional<GaussianAlbedoKernel> gaussian_albedo_kernel(const EmbrechtsModel&
 // (ex, ey) a unit horizontal vector in the surface frame and g[j] >= 0. Any count; no allocation.
 void gaussian_albedo_integrand(const GaussianAlbedoKernel& k, double ex, double ey, const double* g, std::size_t count,
                                double* out);
-
-// erfc(x) for lanes with x >= 0, and 0 for lanes with x < 0 (the kernel's "not needed" marker); exposed for tests.
-void erfc_or_zero(const double* x, std::size_t count, double* out);
 
 }  // namespace rb

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "integrate/rho_surf.h"
+#include "integrate/erfc_vectorisable.h"
 #include "integrate/rough_albedo_gaussian_kernel.h"
 #include "model/anisotropic_gaussian_slopes.h"
 #include "model/geometry.h"
@@ -121,6 +122,48 @@ double worst_ray(const EmbrechtsModel& model, Vec3 w_i, double psi, const std::v
 }
 
 }  // namespace
+
+TEST_CASE("erfc_vectorisable agrees with std::erfc to 2e-15 relative on [0, 26]") {
+  // A dense grid (step 1e-5) plus the edges and points next to them; std::erfc is glibc's (< 1 ulp).
+  std::vector<double> xs = {0.0, std::numeric_limits<double>::denorm_min(), 1e-300, 1e-17, 1e-8, 0.5, 1.0, 4.0,
+                            std::nextafter(26.0, 0.0), 26.0};
+  for (int i = 0; i <= 2600000; ++i) xs.push_back(i * 1e-5);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 26.0);
+  for (int i = 0; i < 100000; ++i) xs.push_back(u(rng));
+  double worst = 0.0, worst_x = 0.0, worst_x_erfcx = 0.0;
+  for (double x : xs) {
+    const double ref = std::erfc(x);
+    const double rel = std::abs(erfc_vectorisable(x) - ref) / ref;
+    if (rel > worst) {
+      worst = rel;
+      worst_x = x;
+    }
+    // erfcx where exp(x^2) is exact enough to compare (x^2 representable: x a multiple of 2^-20 below 26).
+    const double xr = std::ldexp(std::round(std::ldexp(x, 20)), -20);
+    if (xr <= 5.0) {
+      const double ref_x = std::exp(xr * xr) * std::erfc(xr);
+      worst_x_erfcx = std::max(worst_x_erfcx, std::abs(erfcx_vectorisable(xr) - ref_x) / ref_x);
+    }
+  }
+  MESSAGE("erfc_vectorisable: max relative difference " << worst << " at x = " << worst_x
+                                                        << "; erfcx on [0, 5]: " << worst_x_erfcx);
+  CHECK(worst <= 2e-15);
+  CHECK(worst_x_erfcx <= 2e-15);
+}
+
+TEST_CASE("exp_short_latency is within 2 ulp of std::exp on [-708, 0]") {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-708.0, 0.0);
+  double worst = 0.0;
+  for (int i = 0; i < 2000000; ++i) {
+    const double x = i % 2 ? u(rng) : -1e-6 * i;
+    const double ref = std::exp(x);
+    worst = std::max(worst, std::abs(exp_short_latency(x) - ref) / (std::nextafter(ref, 2.0 * ref) - ref));
+  }
+  MESSAGE("exp_short_latency: max difference " << worst << " ulp");
+  CHECK(worst <= 2.0);
+}
 
 TEST_CASE("The Gaussian kernel applies exactly where it should") {
   const auto eq4 = ShadowingCombination::embrechts_eq4;

@@ -1,0 +1,105 @@
+#pragma once
+// erfc and erfcx = exp(x^2) erfc(x) on [0, 26] in a form GCC vectorises (libm's erfc is an opaque call with
+// branches), for the masking function of eq. (3) in the rough-albedo kernel (rough_albedo_gaussian_kernel.cpp).
+//
+// erfcx = F(x) / (1 + sqrt(pi) x), with F a Chebyshev series in y = (x - 4) / (x + 4), which maps [0, inf) onto
+// [-1, 1) and makes erfcx smooth in y on the whole range (it tends to 1 / (sqrt(pi) x), linear in 1 - y); the
+// interval [-1, y(26)] is mapped to [-1, 1] and the series (degree 23, coefficients from
+// scripts/fit_erfcx_chebyshev.py at 40 digits) is truncated below 2e-18, then evaluated in powers of u. F = (1 + sqrt(pi) x) erfcx lies in
+// [1, 1.2], so the rounding of the recurrence stays relative to the result (with erfcx itself, which falls to
+// 0.02 at x = 26, it cost 4e-15 there). erfc = exp(-x^2) erfcx with x^2 = h + l split exactly (Dekker:
+// h = x_h^2 with x_h the upper 26 bits of x, so h is exact), exp(-h) by exp_short_latency and exp(-l),
+// |l| < 1e-5, by its cubic Taylor polynomial: the rounding of x^2 (676 eps relative at x = 26) never enters.
+// Contract: x in [0, 26] (the caller clamps; outside the series is meaningless). Accuracy against std::erfc:
+// tests/integrate/test_rough_albedo_kernel.cpp (measured maximum stated there).
+#include <bit>
+
+namespace rb {
+
+// exp(x) for x in [-708, 0] like exp_vectorisable (grids/vector_exp.h: Cody-Waite reduction, the degree-13 Taylor
+// polynomial of e^r on |r| <= ln2 / 2, 2^k in the exponent bits), with the polynomial evaluated by Estrin's scheme
+// instead of Horner's: depth 5 instead of 13 dependent multiply-adds. In the rough-albedo kernel, whose node
+// loop holds three exponentials, the Horner chains' latency (not their arithmetic) bounded the loop. The
+// reassociation costs at most ~1 ulp more (tests/integrate/test_rough_albedo_kernel.cpp: measured against
+// std::exp). The caller keeps x in range.
+inline double exp_short_latency(double x) {
+  constexpr double kLog2e = 1.4426950408889634074;
+  constexpr double kLn2Hi = 6.93147180369123816490e-01, kLn2Lo = 1.90821492927058770002e-10;
+  constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52: adding it rounds to an integer
+  const double k = (x * kLog2e + kRound) - kRound;
+  const double r = (x - k * kLn2Hi) - k * kLn2Lo;
+  const double r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
+  // Pairs c_2i + c_2i+1 r of the Taylor coefficients 1 / k!.
+  const double p0 = 1.0 + r, p1 = 0.5 + r * (1.0 / 6.0), p2 = 1.0 / 24.0 + r * (1.0 / 120.0),
+               p3 = 1.0 / 720.0 + r * (1.0 / 5040.0), p4 = 1.0 / 40320.0 + r * (1.0 / 362880.0),
+               p5 = 1.0 / 3628800.0 + r * (1.0 / 39916800.0), p6 = 1.0 / 479001600.0 + r * (1.0 / 6227020800.0);
+  const double q0 = p0 + p1 * r2, q1 = p2 + p3 * r2, q2 = p4 + p5 * r2;
+  const double o0 = q0 + q1 * r4, o1 = q2 + p6 * r4;
+  const double p = o0 + o1 * r8;
+  const auto biased = std::bit_cast<unsigned long long>(k + (1023.0 + 4503599627370496.0));
+  return p * std::bit_cast<double>(biased << 52);
+}
+
+namespace erfc_detail {
+// (1 + sqrt(pi) x) erfcx(x) as a polynomial of degree 23 in u: the Chebyshev series (K = 4, y_max = 11 / 15) of
+// scripts/fit_erfcx_chebyshev.py converted to powers of u at 50 digits (sum of |coefficients| 1.55 against values
+// in [1, 1.2]: the power form loses nothing) so that Estrin's scheme can evaluate it with short dependency chains.
+inline constexpr double kErfcxPowers[] = {
+    1.1292864808471315,
+    -0.13900711361585962,
+    0.0086603004322886272,
+    0.064639633716241414,
+    -0.082034359318192915,
+    0.065442027748136674,
+    -0.039166622579608047,
+    0.018091674798823937,
+    -0.0062343757617063932,
+    0.0013878230000330455,
+    -6.2984245724379985e-5,
+    -8.2253820755638236e-5,
+    2.6601385626171835e-5,
+    7.1648868867497033e-7,
+    -2.423990652897708e-6,
+    3.2436898319866496e-7,
+    1.8393396633702862e-7,
+    -5.0514411545087452e-8,
+    -1.426551350668959e-8,
+    5.9171778272878716e-9,
+    1.1695029797559028e-9,
+    -5.9319261254378359e-10,
+    -7.4218541747685021e-11,
+    3.9033619399586627e-11
+};
+}  // namespace erfc_detail
+
+inline double erfcx_vectorisable(double x) {
+  using erfc_detail::kErfcxPowers;
+  static_assert(sizeof(kErfcxPowers) / sizeof(double) == 24, "degree 23");
+  constexpr double kK = 4.0, kYMax = 11.0 / 15.0, kSqrtPi = 1.7724538509055160273;
+  const double y = (x - kK) / (x + kK);
+  // y in [-1, kYMax] -> u in [-1, 1].
+  const double u = (2.0 * y - (kYMax - 1.0)) / (kYMax + 1.0);
+  // Estrin's scheme: pairs, then quadruples, ... (depth 5 instead of Horner's 23: the latency of one lane's
+  // polynomial, not the arithmetic, bounded the vectorised loop).
+  const double u2 = u * u, u4 = u2 * u2, u8 = u4 * u4, u16 = u8 * u8;
+  double p[12];
+#pragma GCC unroll 12
+  for (int i = 0; i < 12; ++i) p[i] = kErfcxPowers[2 * i] + kErfcxPowers[2 * i + 1] * u;
+  double q[6];
+#pragma GCC unroll 6
+  for (int i = 0; i < 6; ++i) q[i] = p[2 * i] + p[2 * i + 1] * u2;
+  const double r0 = q[0] + q[1] * u4, r1 = q[2] + q[3] * u4, r2 = q[4] + q[5] * u4;
+  const double f = (r0 + r1 * u8) + r2 * u16;
+  return f / (1.0 + kSqrtPi * x);
+}
+
+inline double erfc_vectorisable(double x) {
+  constexpr double kSplit = 134217729.0;  // 2^27 + 1
+  const double t = kSplit * x;
+  const double xh = t - (t - x), xl = x - xh;
+  const double h = xh * xh, l = (2.0 * xh + xl) * xl;  // x^2 = h + l, h exact
+  const double exp_l = 1.0 - l * (1.0 - l * (0.5 - l * (1.0 / 6.0)));
+  return exp_short_latency(-h) * exp_l * erfcx_vectorisable(x);
+}
+
+}  // namespace rb
