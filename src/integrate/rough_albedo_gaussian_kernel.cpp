@@ -49,17 +49,12 @@ std::optional<GaussianAlbedoKernel> gaussian_albedo_kernel(const EmbrechtsModel&
   return k;
 }
 
-// x86-64: an AVX2 clone (4 lanes instead of SSE2's 2) chosen at load time where the processor has it. AVX2 without
-// FMA: the same IEEE operations lane by lane, so both clones give bit-identical results (no contraction).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define RB_KERNEL_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define RB_KERNEL_CLONES
-#endif
+namespace {
 
-RB_KERNEL_CLONES
-void gaussian_albedo_integrand(const GaussianAlbedoKernel& k, double ex, double ey, const double* g, std::size_t count,
-                               double* out) {
+// The node loop, compiled into each instruction-set variant below (always inlined, so that it is vectorised with
+// the caller's target).
+[[gnu::always_inline]] inline void integrand_loop(const GaussianAlbedoKernel& k, double ex, double ey, const double* g,
+                                                  std::size_t count, double* out) {
   // Ray constants: the texture-frame direction, the density exponent per g^2, e . w_i_xy.
   const double eu = k.cos0 * ex + k.sin0 * ey, ev = -k.sin0 * ex + k.cos0 * ey;
   const double e_per_g2 = k.sx2 * eu * eu + k.sy2 * ev * ev;
@@ -123,6 +118,36 @@ void gaussian_albedo_integrand(const GaussianAlbedoKernel& k, double ex, double 
     const double value = pdf_amp * proj * c2 * f_num * (kk * mx + (1.0 - kk) * dd) / (f_den * dd * mx);
     out[j] = ok > 0.5 ? value : 0.0;
   }
+}
+
+}  // namespace
+
+void gaussian_albedo_integrand_portable(const GaussianAlbedoKernel& k, double ex, double ey, const double* g,
+                                        std::size_t count, double* out) {
+  integrand_loop(k, ex, ey, g, count, out);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target("avx2"))) void gaussian_albedo_integrand_avx2(const GaussianAlbedoKernel& k, double ex, double ey,
+                                                                   const double* g, std::size_t count, double* out) {
+  integrand_loop(k, ex, ey, g, count, out);
+}
+bool gaussian_albedo_avx2_available() {
+  static const bool available = __builtin_cpu_supports("avx2");
+  return available;
+}
+#else
+void gaussian_albedo_integrand_avx2(const GaussianAlbedoKernel& k, double ex, double ey, const double* g,
+                                    std::size_t count, double* out) {
+  integrand_loop(k, ex, ey, g, count, out);
+}
+bool gaussian_albedo_avx2_available() { return false; }
+#endif
+
+void gaussian_albedo_integrand(const GaussianAlbedoKernel& k, double ex, double ey, const double* g, std::size_t count,
+                               double* out) {
+  if (gaussian_albedo_avx2_available()) gaussian_albedo_integrand_avx2(k, ex, ey, g, count, out);
+  else gaussian_albedo_integrand_portable(k, ex, ey, g, count, out);
 }
 
 }  // namespace rb

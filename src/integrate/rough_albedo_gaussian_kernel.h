@@ -50,4 +50,13 @@ std::optional<GaussianAlbedoKernel> gaussian_albedo_kernel(const EmbrechtsModel&
 void gaussian_albedo_integrand(const GaussianAlbedoKernel& k, double ex, double ey, const double* g, std::size_t count,
                                double* out);
 
+// The two compiled variants behind it: x86-64-v2 (SSE2, 2 lanes) and, on x86-64 with GCC, AVX2 (4 lanes), used
+// when the processor has it. AVX2 without FMA: the same IEEE operations lane by lane, so both give bit-identical
+// results (tested). The AVX2 variant may only be called if gaussian_albedo_avx2_available().
+void gaussian_albedo_integrand_portable(const GaussianAlbedoKernel& k, double ex, double ey, const double* g,
+                                        std::size_t count, double* out);
+void gaussian_albedo_integrand_avx2(const GaussianAlbedoKernel& k, double ex, double ey, const double* g,
+                                    std::size_t count, double* out);
+bool gaussian_albedo_avx2_available();
+
 }  // namespace rb

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <random>
@@ -237,6 +238,36 @@ TEST_CASE("The Gaussian kernel equals the general integrand node by node") {
   CHECK(nonzero > 20000);
   CHECK(grazing > 1000);
   CHECK(worst <= 1.0);
+}
+
+TEST_CASE("The AVX2 and the portable variant of the kernel agree bit for bit") {
+  if (!gaussian_albedo_avx2_available()) {
+    MESSAGE("no AVX2 on this processor: nothing to compare");
+    return;
+  }
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  long compared = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const double s_x = 0.1 * std::pow(500.0, u(rng)), s_y = 0.1 * std::pow(500.0, u(rng));
+    const auto comb = trial % 2 ? ShadowingCombination::smith_uncorrelated : ShadowingCombination::embrechts_eq4;
+    const EmbrechtsModel model = make_model(s_x, s_y, 2.0 * kPi * u(rng), 1.0 + 3.0 * u(rng), comb, trial % 5 == 0);
+    const Vec3 w_i = incidence(trial % 10 == 1 ? 0.5 * kPi : 0.5 * kPi * u(rng), 2.0 * kPi * u(rng));
+    const auto kernel = gaussian_albedo_kernel(model, w_i);
+    REQUIRE(kernel.has_value());
+    // Odd counts exercise the remainder lanes of both.
+    std::vector<double> g(37 + trial % 7);
+    for (double& x : g) x = 4.0 * u(rng) / std::min(s_x, s_y);
+    const double psi = 2.0 * kPi * u(rng);
+    std::vector<double> a(g.size()), b(g.size());
+    gaussian_albedo_integrand_portable(*kernel, std::cos(psi), std::sin(psi), g.data(), g.size(), a.data());
+    gaussian_albedo_integrand_avx2(*kernel, std::cos(psi), std::sin(psi), g.data(), g.size(), b.data());
+    for (size_t j = 0; j < g.size(); ++j) {
+      CHECK(std::memcmp(&a[j], &b[j], sizeof(double)) == 0);
+      ++compared;
+    }
+  }
+  MESSAGE(compared << " nodes compared");
 }
 
 TEST_CASE("rough_albedo with the Gaussian kernel equals the general path to 1e-12") {
