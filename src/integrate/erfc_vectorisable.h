@@ -72,13 +72,14 @@ inline constexpr double kErfcxPowers[] = {
 };
 }  // namespace erfc_detail
 
-inline double erfcx_vectorisable(double x) {
+// (1 + sqrt(pi) x) erfcx(x), the smooth factor of erfcx (in [1, 1.2] on [0, 26]); callers that can fold the
+// division by 1 + sqrt(pi) x into one of their own use it directly.
+inline double erfcx_times_linear(double x) {
   using erfc_detail::kErfcxPowers;
   static_assert(sizeof(kErfcxPowers) / sizeof(double) == 24, "degree 23");
-  constexpr double kK = 4.0, kYMax = 11.0 / 15.0, kSqrtPi = 1.7724538509055160273;
-  const double y = (x - kK) / (x + kK);
-  // y in [-1, kYMax] -> u in [-1, 1].
-  const double u = (2.0 * y - (kYMax - 1.0)) / (kYMax + 1.0);
+  // u = (2 y - (y_max - 1)) / (y_max + 1), y = (x - 4) / (x + 4), y_max = 11 / 15, in one division:
+  // u = (17/13 x - 4) / (x + 4).
+  const double u = ((17.0 / 13.0) * x - 4.0) / (x + 4.0);
   // Estrin's scheme: pairs, then quadruples, ... (depth 5 instead of Horner's 23: the latency of one lane's
   // polynomial, not the arithmetic, bounded the vectorised loop).
   const double u2 = u * u, u4 = u2 * u2, u8 = u4 * u4, u16 = u8 * u8;
@@ -89,8 +90,12 @@ inline double erfcx_vectorisable(double x) {
 #pragma GCC unroll 6
   for (int i = 0; i < 6; ++i) q[i] = p[2 * i] + p[2 * i + 1] * u2;
   const double r0 = q[0] + q[1] * u4, r1 = q[2] + q[3] * u4, r2 = q[4] + q[5] * u4;
-  const double f = (r0 + r1 * u8) + r2 * u16;
-  return f / (1.0 + kSqrtPi * x);
+  return (r0 + r1 * u8) + r2 * u16;
+}
+
+inline double erfcx_vectorisable(double x) {
+  constexpr double kSqrtPi = 1.7724538509055160273;
+  return erfcx_times_linear(x) / (1.0 + kSqrtPi * x);
 }
 
 inline double erfc_vectorisable(double x) {

@@ -11,6 +11,10 @@
 #include "model/polynomial_rules.h"
 #include "model/geometry.h"
 
+#ifdef RB_COUNT_NODES
+void rb_count_nodes(std::size_t n);  // measurement hook (bench only)
+#endif
+
 namespace rb {
 
 namespace {
@@ -168,7 +172,15 @@ double rough_albedo(const EmbrechtsModel& model, double theta1, double phi1, con
         }
       }
       gaussian_albedo_integrand(*kernel, ex, ey, node_g.data(), node_g.size(), node_value.data());
-      for (size_t j = 0; j < node_g.size(); ++j) sum += node_weight[j] * node_value[j];
+      // Any order of summation is the same sum to rounding (the terms are >= 0): let it vectorise.
+      const double* wt = node_weight.data();
+      const double* val = node_value.data();
+      const size_t count = node_g.size();
+#pragma omp simd reduction(+ : sum)
+      for (size_t j = 0; j < count; ++j) sum += wt[j] * val[j];
+#ifdef RB_COUNT_NODES
+      rb_count_nodes(count);
+#endif
       return sum;
     }
     for (int k = 0; k < pieces; ++k) {

@@ -14,6 +14,7 @@ namespace rb {
 
 namespace {
 constexpr double kInvTwoSqrtPi = 0.28209479177387814347;  // 1 / (2 sqrt(pi))
+constexpr double kSqrtPi = 1.7724538509055160273;
 }  // namespace
 
 std::optional<GaussianAlbedoKernel> gaussian_albedo_kernel(const EmbrechtsModel& model, Vec3 w_i) {
@@ -43,7 +44,7 @@ std::optional<GaussianAlbedoKernel> gaussian_albedo_kernel(const EmbrechtsModel&
   k.wi_u = k.cos0 * w_i.x + k.sin0 * w_i.y;
   k.wi_v = -k.sin0 * w_i.x + k.cos0 * w_i.y;
   const double s1 = std::sqrt(w_i.x * w_i.x + w_i.y * w_i.y);
-  k.inv_s1 = s1 > 0.0 ? 1.0 / s1 : 0.0;
+  k.s1 = s1;
   const Masking m_i = model.slopes().masking(w_i);
   k.d1 = m_i.cos_theta + m_i.cos_lambda;
   return k;
@@ -59,11 +60,11 @@ namespace {
   const double eu = k.cos0 * ex + k.sin0 * ey, ev = -k.sin0 * ex + k.cos0 * ey;
   const double e_per_g2 = k.sx2 * eu * eu + k.sy2 * ev * ev;
   const double b = eu * k.wi_u + ev * k.wi_v;
-  const double c1 = k.c1, wi_u = k.wi_u, wi_v = k.wi_v, inv_s1 = k.inv_s1, d1 = k.d1;
+  const double c1 = k.c1, wi_u = k.wi_u, wi_v = k.wi_v, s1 = k.s1, d1 = k.d1;
   const double inv_sx2 = k.inv_sx2, inv_sy2 = k.inv_sy2, norm_amp = k.norm * k.amplitude;
   const double n2 = k.n * k.n, nm1 = (k.n - 1.0) * (k.n + 1.0);
   const double np1 = n2 + 1.0, half_nm1_sq = 0.5 * nm1 * nm1;
-  const double eq4 = k.eq4 ? 1.0 : 0.0, phi_on = inv_s1 > 0.0 ? 1.0 : 0.0;
+  const double eq4 = k.eq4 ? 1.0 : 0.0, phi_on = s1 > 0.0 ? 1.0 : 0.0;
   // Masks are doubles (1 or 0) and every condition a comparison of doubles: GCC then if-converts the loop.
 #pragma omp simd simdlen(8)
   for (std::size_t j = 0; j < count; ++j) {
@@ -83,14 +84,17 @@ namespace {
     const double q = ou * ou * inv_sx2 + ov * ov * inv_sy2;
     // Masking of w_o, eq. (3): cos2 Lambda2 = exp(-a^2) (sqrt(Q) / (2 sqrt(pi)) - cos2 erfcx(a) / 2); the
     // general code's erfc(a) is exp(-a^2) erfcx(a), whose exponent rounding (a^2 eps) is below 1e-17 of d2.
+    // erfcx(a) = F(a) / D, D = 1 + sqrt(pi) a, and D is carried as a common factor instead of divided by:
+    // d2_scaled = D cos2 (1 + Lambda2) = D d2.
     const double sq = std::sqrt(q > 0.0 ? q : 1.0);  // q = 0: w_o is the zenith, Lambda = 0
     const double a = c2 / sq;
     const double lam = ok * (q > 0.0 ? 1.0 : 0.0) * (a <= 26.0 ? 1.0 : 0.0);
     const double a_clamped = a < 26.0 ? a : 26.0;
     const double exp_a2 = exp_short_latency(-(a_clamped * a_clamped));
-    const double cl_raw = exp_a2 * (sq * kInvTwoSqrtPi - 0.5 * c2 * erfcx_vectorisable(a_clamped));
-    const double cl = lam > 0.5 ? (cl_raw > 0.0 ? cl_raw : 0.0) : 0.0;
-    const double d2 = c2 + cl;  // cos2 (1 + Lambda2)
+    const double d_lin = 1.0 + kSqrtPi * a_clamped;
+    const double cl_scaled_raw = exp_a2 * (sq * d_lin * kInvTwoSqrtPi - 0.5 * c2 * erfcx_times_linear(a_clamped));
+    const double cl_scaled = lam > 0.5 ? (cl_scaled_raw > 0.0 ? cl_scaled_raw : 0.0) : 0.0;
+    const double d2_scaled = c2 * d_lin + cl_scaled;  // D d2
     // Fresnel at c = cos(delta_i) = sqrt(proj t), as one quotient and without the cancellation of
     // c - n cos_t and n^2 c - n cos_t for n -> 1 (w = n cos_t, w^2 = (n^2 - 1) + c^2):
     //   c - w = -(n^2 - 1) / (c + w),  n^2 c - w = (n^2 - 1) ((n^2 + 1) c^2 - 1) / (n^2 c + w),
@@ -103,19 +107,23 @@ namespace {
     const double fa = c + w, fb = n2 * c + w, fx = np1 * (c * c) - 1.0;
     const double fa2 = fa * fa, fb2 = fb * fb, fa4 = fa2 * fa2, fb4 = fb2 * fb2;
     const double f_num = half_nm1_sq * (fb4 + fx * fx * fa4), f_den = fa4 * fb4;
-    // K(phi) of eq. (4): cos(phi) = -(w_i,xy . w_o,xy) / (|w_i,xy| |w_o,xy|), 1 where either is vertical.
+    // K(phi) of eq. (4) as a quotient: cos(phi) = -(w_i,xy . w_o,xy) / (s1 r), r = |w_o,xy|, so
+    // (1 + cos(phi)) / 2 = A_K / B_K with A_K = s1 r - w_i,xy . w_o,xy in [0, B_K], B_K = 2 s1 r, and
+    // K = (A_K / B_K)^(3/2) = A_K sqrt(A_K B_K) / B_K^2. K = 1 where either direction is vertical; C1 C2 is K = 1.
     const double hp = h2 * phi_on;
-    const double cphi_raw = -(wi_u * ou + wi_v * ov) * inv_s1 / std::sqrt(hp > 0.0 ? hp : 1.0);
-    const double cphi_hi = cphi_raw > 1.0 ? 1.0 : cphi_raw;
-    const double cphi_clamped = cphi_hi < -1.0 ? -1.0 : cphi_hi;
-    const double cphi = hp > 0.0 ? cphi_clamped : 1.0;
-    const double hk_raw = 0.5 * (1.0 + cphi), hk = hk_raw < 0.0 ? 0.0 : hk_raw;
-    const double kk = eq4 * (hk * std::sqrt(hk)) + (1.0 - eq4);
-    // Eq. (4) over cos1 cos2: K / (d1 d2) + (1 - K) / max(d1 cos2, d2 cos1) = (K M + (1 - K) d1 d2) / (d1 d2 M),
-    // joined with Fresnel's quotient in one division.
-    const double x = d1 * c2, y = d2 * c1, mx = x > y ? x : y;
-    const double dd = d1 * d2;
-    const double value = pdf_amp * proj * c2 * f_num * (kk * mx + (1.0 - kk) * dd) / (f_den * dd * mx);
+    const double r = std::sqrt(hp > 0.0 ? hp : 1.0);
+    const double kb_raw = 2.0 * s1 * r, ka_raw = s1 * r - (wi_u * ou + wi_v * ov);
+    const double ka_lo = ka_raw > 0.0 ? ka_raw : 0.0, ka_c = ka_lo < kb_raw ? ka_lo : kb_raw;
+    const double use_k = eq4 * (hp > 0.0 ? 1.0 : 0.0);
+    const double ka = use_k > 0.5 ? ka_c : 1.0, kb = use_k > 0.5 ? kb_raw : 1.0;
+    const double k_num = ka * std::sqrt(ka * kb), k_den = kb * kb;
+    // Eq. (4) over cos1 cos2: K / (d1 d2) + (1 - K) / max(d1 cos2, d2 cos1) = (K M + (1 - K) d1 d2) / (d1 d2 M);
+    // with d2 = d2_scaled / D, M' = D M = max(d1 cos2 D, d2_scaled cos1) and P' = D d1 d2 = d1 d2_scaled it is
+    // D (K M' + (1 - K) P') / (P' M'), and with K = k_num / k_den and Fresnel's quotient all in one division.
+    const double x = d1 * c2 * d_lin, y = d2_scaled * c1, mx = x > y ? x : y;
+    const double pp = d1 * d2_scaled;
+    const double value = pdf_amp * proj * c2 * f_num * d_lin * (k_num * mx + (k_den - k_num) * pp) /
+                         (f_den * k_den * pp * mx);
     out[j] = ok > 0.5 ? value : 0.0;
   }
 }

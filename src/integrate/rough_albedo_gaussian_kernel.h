@@ -11,6 +11,7 @@
 //    Q = w_o,u^2 / s_x^2 + w_o,v^2 / s_y^2 (texture frame) and sin^2(theta_o) = |w_o,xy|^2, s_e^2 = |w_o,xy|^2 / Q,
 //    so a = s_e cot(theta_o) = cos2 / sqrt(Q) and sin / (2 s_e sqrt(pi)) = sqrt(Q) / (2 sqrt(pi)):
 //      cos2 Lambda = sqrt(Q) exp(-a^2) / (2 sqrt(pi)) - cos2 erfc(a) / 2;
+//  - K(phi) = ((1 + cos phi) / 2)^(3/2) as a quotient, and the 1 + sqrt(pi) a of erfcx as a common factor;
 //  - Fresnel (real n) as one quotient, written without the cancellation of the general form as n -> 1 (there the
 //    general code loses ~ eps 2 c^2 / (n^2 - 1) relative: 1e-10 at n = 1.000001; this kernel does not), and eq. (4) over cos1 cos2 with min(C1, C2) / (cos1 cos2) =
 //    1 / max(d1 cos2, d2 cos1) (d = cos (1 + Lambda)) as one more quotient, the two joined in one division;
@@ -35,9 +36,9 @@ struct GaussianAlbedoKernel {
   double sx2 = 1.0, sy2 = 1.0, inv_sx2 = 1.0, inv_sy2 = 1.0, norm = 1.0 / 3.14159265358979323846;
   double amplitude = 1.0, n = 1.5;
   bool eq4 = true;  // embrechts_eq4; false: smith_uncorrelated (C1 C2)
-  // Incidence: cos1, the texture-frame horizontal components of w_i, 1 / sin1 (0 at normal incidence), and
+  // Incidence: cos1, the texture-frame horizontal components of w_i, sin1 = |w_i,xy|, and
   // d1 = cos1 (1 + Lambda1) from the slope distribution's own masking.
-  double c1 = 1.0, wi_u = 0.0, wi_v = 0.0, inv_s1 = 0.0, d1 = 1.0;
+  double c1 = 1.0, wi_u = 0.0, wi_v = 0.0, s1 = 0.0, d1 = 1.0;
 };
 
 // The kernel's constants for model and incidence w_i (unit, w_i.z >= 0), or nothing if the fast form does not
