@@ -1,6 +1,7 @@
 // Micro-benchmarks of the rough directional albedo (integrate/rho_surf.h): the 2D rho_surf table of an anisotropic
 // Gaussian (what the 4D grid job and anisotropic r-tables build first) and single integrals at a few incidences.
-// Run with OMP_NUM_THREADS=1 for CPU-time comparisons.
+// Run with OMP_NUM_THREADS=1 for CPU-time comparisons. The counter ns_per_node (shown with a unit "s" by Google
+// Benchmark's rate formatting) is nanoseconds per slope-space node of the radial rules.
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -56,8 +57,29 @@ static void BM_RoughAlbedoAnisotropic(benchmark::State& state) {
   RoughAlbedoOptions opt;
   opt.tolerance = 3e-7;
   const double theta = deg_to_rad(static_cast<double>(state.range(0)));
+  std::size_t nodes = 0;
+  opt.node_count = &nodes;
   for (auto _ : state) benchmark::DoNotOptimize(rough_albedo(model, theta, 0.3, opt));
+  state.counters["nodes"] = static_cast<double>(nodes) / state.iterations();
+  state.counters["ns_per_node"] =
+      benchmark::Counter(static_cast<double>(nodes) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
+// The same with the general per-node integrand (RoughAlbedoOptions::force_general): the reference path.
+static void BM_RoughAlbedoAnisotropicGeneral(benchmark::State& state) {
+  const EmbrechtsModel model = anisotropic_model();
+  RoughAlbedoOptions opt;
+  opt.tolerance = 3e-7;
+  opt.force_general = true;
+  const double theta = deg_to_rad(static_cast<double>(state.range(0)));
+  std::size_t nodes = 0;
+  opt.node_count = &nodes;
+  for (auto _ : state) benchmark::DoNotOptimize(rough_albedo(model, theta, 0.3, opt));
+  state.counters["nodes"] = static_cast<double>(nodes) / state.iterations();
+  state.counters["ns_per_node"] =
+      benchmark::Counter(static_cast<double>(nodes) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_RoughAlbedoAnisotropicGeneral)->Arg(45)->Arg(85)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
+
 BENCHMARK(BM_RoughAlbedoAnisotropic)->Arg(0)->Arg(45)->Arg(85)->Arg(89)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
 
 static void BM_RoughAlbedoIsotropic(benchmark::State& state) {
@@ -65,7 +87,12 @@ static void BM_RoughAlbedoIsotropic(benchmark::State& state) {
   RoughAlbedoOptions opt;
   opt.tolerance = 1e-7;
   const double theta = deg_to_rad(static_cast<double>(state.range(0)));
+  std::size_t nodes = 0;
+  opt.node_count = &nodes;
   for (auto _ : state) benchmark::DoNotOptimize(rough_albedo(model, theta, opt));
+  state.counters["nodes"] = static_cast<double>(nodes) / state.iterations();
+  state.counters["ns_per_node"] =
+      benchmark::Counter(static_cast<double>(nodes) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_RoughAlbedoIsotropic)->Arg(0)->Arg(45)->Arg(85)->Arg(89)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
 

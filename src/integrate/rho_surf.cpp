@@ -11,10 +11,6 @@
 #include "model/polynomial_rules.h"
 #include "model/geometry.h"
 
-#ifdef RB_COUNT_NODES
-void rb_count_nodes(std::size_t n);  // measurement hook (bench only)
-#endif
-
 namespace rb {
 
 namespace {
@@ -178,11 +174,10 @@ double rough_albedo(const EmbrechtsModel& model, double theta1, double phi1, con
       const size_t count = node_g.size();
 #pragma omp simd reduction(+ : sum)
       for (size_t j = 0; j < count; ++j) sum += wt[j] * val[j];
-#ifdef RB_COUNT_NODES
-      rb_count_nodes(count);
-#endif
+      if (options.node_count) *options.node_count += count;
       return sum;
     }
+    if (options.node_count) *options.node_count += static_cast<size_t>(pieces) * gl.nodes.size();
     for (int k = 0; k < pieces; ++k) {
       const double a = breaks[k], b = breaks[k + 1];
       const double half = 0.5 * (b - a), mid = 0.5 * (a + b);

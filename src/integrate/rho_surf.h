@@ -24,6 +24,7 @@
 // directions agree: along each ray these are the roots of a quadratic in g (rho_surf.cpp), split points of the
 // radial rule like the isotropic kink. (Before, the isotropic break was used: the radial rule then integrated a
 // kink, its error was 3e-6 at radial order 12 and a 1e-6 result took the adaptive rule seconds.)
+#include <cstddef>
 #include <functional>
 #include <utility>
 #include <vector>
@@ -43,6 +44,9 @@ struct RoughAlbedoOptions {
   // (integrate/rough_albedo_gaussian_kernel.h), equal to the general one to rounding; true forces the general
   // per-node integrand (EmbrechtsModel::rough_albedo_integrand), the reference the tests compare with.
   bool force_general = false;
+  // Diagnostics: if set, the number of slope-space nodes of the radial rules is added to *node_count (both paths;
+  // not synchronised: one integral at a time).
+  std::size_t* node_count = nullptr;
 };
 
 // Directional albedo of the rough term alone for incidence angle theta1 in [0, pi/2] (limit at pi/2), incidence
