@@ -45,7 +45,8 @@ struct RoughAlbedoOptions {
   int radial_order = 0;     // 0: from the tolerance; n > 0: n-point Gauss-Legendre per radial piece
   // Gaussian slopes (isotropic or anisotropic) with a real index and eq. (4) or C1 C2 use a vectorised integrand
   // (integrate/rough_albedo_gaussian_kernel.h), equal to the general one to rounding; true forces the general
-  // per-node integrand (EmbrechtsModel::rough_albedo_integrand), the reference the tests compare with.
+  // per-node integrand (EmbrechtsModel::rough_albedo_integrand), the reference the tests compare with. (For n -> 1
+  // the general Fresnel form cancels, ~1e-10 relative at n = 1.000001; the vectorised one does not.)
   bool force_general = false;
   // Diagnostics: if set, the number of slope-space nodes of the radial rules is added to *node_count (both paths;
   // not synchronised: one integral at a time).
