@@ -24,6 +24,10 @@
 // directions agree: along each ray these are the roots of a quadratic in g (rho_surf.cpp), split points of the
 // radial rule like the isotropic kink. (Before, the isotropic break was used: the radial rule then integrated a
 // kink, its error was 3e-6 at radial order 12 and a 1e-6 result took the adaptive rule seconds.)
+// Gaussian slopes (isotropic or anisotropic) with a real index and eq. (4) or C1 C2 evaluate all nodes of a ray
+// in one vectorised batch (integrate/rough_albedo_gaussian_kernel.h): same rule, same nodes, same value to
+// rounding (measured <= 6e-16 relative; n -> 1: see RoughAlbedoOptions::force_general), ~5x less CPU time.
+#include <cstddef>
 #include <functional>
 #include <utility>
 #include <vector>
@@ -39,6 +43,14 @@ struct RoughAlbedoOptions {
   // against the adaptive rule at 1e-11) and adaptive Gauss-Kronrod for tighter tolerances; -1 forces adaptive.
   int psi_order = 0;
   int radial_order = 0;     // 0: from the tolerance; n > 0: n-point Gauss-Legendre per radial piece
+  // Gaussian slopes (isotropic or anisotropic) with a real index and eq. (4) or C1 C2 use a vectorised integrand
+  // (integrate/rough_albedo_gaussian_kernel.h), equal to the general one to rounding; true forces the general
+  // per-node integrand (EmbrechtsModel::rough_albedo_integrand), the reference the tests compare with. (For n -> 1
+  // the general Fresnel form cancels, ~1e-10 relative at n = 1.000001; the vectorised one does not.)
+  bool force_general = false;
+  // Diagnostics: if set, the number of slope-space nodes of the radial rules is added to *node_count (both paths;
+  // not synchronised: one integral at a time).
+  std::size_t* node_count = nullptr;
 };
 
 // Directional albedo of the rough term alone for incidence angle theta1 in [0, pi/2] (limit at pi/2), incidence
