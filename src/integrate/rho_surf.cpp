@@ -287,6 +287,7 @@ RhoSurfTable::RhoSurfTable(const EmbrechtsModel& model, double tolerance)
   // exactly what a table over [0, 90] would hold there; each band runs the doubling and validation below on its
   // own, and the stages of all bands are computed in one batch.
   struct Band {
+    Band(double lo, double hi) : lo_deg(lo), hi_deg(hi) {}
     double lo_deg, hi_deg;
     int m = 8;
     AzimuthTables computed;  // integrated azimuths a
