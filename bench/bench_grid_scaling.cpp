@@ -1,6 +1,6 @@
-// Thread speed-up of the dense isotropic grid (issue 2, item 10). This virtual machine's speed drifts by up to 30 %
-// over fractions of a second (other tenants of the host; 1-thread grids take 46 ms in one state and 63 ms in the
-// other), so a ratio of two separately measured medians mostly measures the drift. Here every 1-thread grid is
+// Thread speed-up of the dense isotropic grid (issue 2, item 10). This virtual machine's speed drifts over
+// fractions of a second (other tenants of the host: the same 1-thread grid takes 45 to 75 ms), so a ratio of two
+// separately measured medians mostly measures the drift. Here every 1-thread grid is
 // paired with a 2-thread grid computed right next to it, in the order 1-2, 2-1, 1-2, ... so that neither count
 // always goes first, and the speed-up is the median of the per-pair ratios. Prints one JSON object for
 // bench/run_bench.py.
