@@ -112,6 +112,50 @@ LobeSymmetry lobe_symmetry(const EmbrechtsModel& model, const std::vector<double
   return sym;
 }
 
+// The lobes of a plane in blocks that fit the memory budget: whole symmetry orbits (a computed lobe with its
+// copies), at most max_lobes lobes per block unless one orbit is larger; lobes ascending within a block (one
+// block: 0 .. n_phi - 1, the plane in its natural order).
+struct LobeBlock {
+  std::vector<size_t> lobes;     // phi_i indices, ascending: the order of the block's arrays
+  std::vector<size_t> local;     // position in the block's arrays of every phi_i index of the block (n_phi)
+  std::vector<size_t> computed;  // lobes computed here
+  std::vector<LobeCopy> mirrored, half_turned;  // copies within the block (global phi_i indices)
+};
+
+std::vector<LobeBlock> lobe_blocks(const LobeSymmetry& sym, size_t np, size_t max_lobes) {
+  std::vector<std::vector<LobeCopy>> mirror_of(np), half_of(np);
+  for (const LobeCopy& c : sym.mirrored) mirror_of[c.source].push_back(c);
+  for (const LobeCopy& c : sym.half_turned) half_of[c.source].push_back(c);
+  std::vector<LobeBlock> blocks(1);
+  for (size_t j : sym.computed) {
+    // The orbit of j: j, its mirror image, and the half turns of both.
+    LobeBlock orbit;
+    orbit.computed.push_back(j);
+    orbit.lobes.push_back(j);
+    for (const LobeCopy& c : mirror_of[j]) {
+      orbit.mirrored.push_back(c);
+      orbit.lobes.push_back(c.target);
+    }
+    for (size_t n = orbit.lobes.size(), k = 0; k < n; ++k)
+      for (const LobeCopy& c : half_of[orbit.lobes[k]]) {
+        orbit.half_turned.push_back(c);
+        orbit.lobes.push_back(c.target);
+      }
+    LobeBlock* into = &blocks.back();
+    if (!into->lobes.empty() && into->lobes.size() + orbit.lobes.size() > max_lobes) into = &blocks.emplace_back();
+    into->computed.insert(into->computed.end(), orbit.computed.begin(), orbit.computed.end());
+    into->lobes.insert(into->lobes.end(), orbit.lobes.begin(), orbit.lobes.end());
+    into->mirrored.insert(into->mirrored.end(), orbit.mirrored.begin(), orbit.mirrored.end());
+    into->half_turned.insert(into->half_turned.end(), orbit.half_turned.begin(), orbit.half_turned.end());
+  }
+  for (LobeBlock& b : blocks) {
+    std::sort(b.lobes.begin(), b.lobes.end());
+    b.local.assign(np, 0);
+    for (size_t k = 0; k < b.lobes.size(); ++k) b.local[b.lobes[k]] = k;
+  }
+  return blocks;
+}
+
 // The parameters of the fast kernel: an (an)isotropic Gaussian, real index, a Smith-form combination that
 // eq. (4)'s K-weighted sum covers.
 struct FastGaussian {
@@ -243,7 +287,8 @@ RhoSurfOnAxes rho_surf_on_axes(const RhoSurfTable& table, const Axes4D& axes) {
 Grid4DStats compute_brdf_grid4d(const EmbrechtsModel& model, const Axes4D& axes, double tolerance, int threads,
                                 const std::function<void(const Plane4D&)>& sink,
                                 const std::function<void(double)>& progress, bool force_general,
-                                const RhoSurfOnAxes* rho_in, const std::function<bool(std::size_t)>& skip_plane) {
+                                const RhoSurfOnAxes* rho_in, const std::function<bool(std::size_t)>& skip_plane,
+                                std::size_t max_block_bytes) {
   Grid4DStats stats;
   const size_t nt = axes.theta_deg.size(), np = axes.phi_deg.size();
   const int nthreads = threads > 0 ? threads : omp_get_max_threads();
@@ -289,22 +334,28 @@ Grid4DStats compute_brdf_grid4d(const EmbrechtsModel& model, const Axes4D& axes,
   stats.lobes_computed = sym.computed.size();
   stats.mirror_used = sym.mirror_used;
 
-  const size_t plane = axes.plane_cells(), lobe = nt * np;
-  std::vector<double> rough(plane), volume(plane), q(plane);
+  const size_t lobe = nt * np;
+  const std::vector<LobeBlock> blocks = lobe_blocks(sym, np, max_block_bytes / (3 * lobe * sizeof(double)));
+  size_t block_lobes = 0;
+  for (const LobeBlock& b : blocks) block_lobes = std::max(block_lobes, b.lobes.size());
+  stats.blocks_per_plane = blocks.size();
+  std::vector<double> rough(block_lobes * lobe), volume(block_lobes * lobe), q(block_lobes * lobe);
   std::vector<double> spec(np);
   const double amp = fast ? 0.25 * model.rough_amplitude() * fast->norm : 0.0;
 
   for (size_t i = 0; i < nt; ++i) {
     if (skip_plane && skip_plane(i)) continue;
-    t0 = std::chrono::steady_clock::now();
     const double c1 = cos_exact(axes.theta_deg[i]), s1 = sin_exact(axes.theta_deg[i]);
     std::fill(spec.begin(), spec.end(), model.specular_albedo(c1));
-    const size_t nj = sym.computed.size();
+    for (size_t b = 0; b < blocks.size(); ++b) {
+    const LobeBlock& block = blocks[b];
+    t0 = std::chrono::steady_clock::now();
+    const size_t nj = block.computed.size();
 #pragma omp parallel for schedule(dynamic, 4) num_threads(nthreads)
     for (long row = 0; row < static_cast<long>(nj * nt); ++row) {
-      const size_t j = sym.computed[static_cast<size_t>(row) / nt], o = static_cast<size_t>(row) % nt;
+      const size_t j = block.computed[static_cast<size_t>(row) / nt], o = static_cast<size_t>(row) % nt;
       const double c2 = cos_exact(axes.theta_deg[o]), s2 = sin_exact(axes.theta_deg[o]);
-      const size_t off = j * lobe + o * np;
+      const size_t off = block.local[j] * lobe + o * np;
       const size_t di = i * np + j;
       if (fast && c1 + c2 > 1e-3) {
         RowIn in;
@@ -339,13 +390,13 @@ Grid4DStats compute_brdf_grid4d(const EmbrechtsModel& model, const Axes4D& axes,
     }
     // The other lobes are copies (lobe_symmetry): mirrored lobes first (their sources are computed ones), then
     // the half turns (whose sources may be mirrored lobes).
-    for (const auto* copies : {&sym.mirrored, &sym.half_turned}) {
-      const bool mirror = copies == &sym.mirrored;
+    for (const auto* copies : {&block.mirrored, &block.half_turned}) {
+      const bool mirror = copies == &block.mirrored;
 #pragma omp parallel for schedule(static) num_threads(nthreads)
       for (long row = 0; row < static_cast<long>(copies->size() * nt); ++row) {
         const LobeCopy& c = (*copies)[static_cast<size_t>(row) / nt];
         const size_t o = static_cast<size_t>(row) % nt;
-        const size_t src = c.source * lobe + o * np, dst = c.target * lobe + o * np;
+        const size_t src = block.local[c.source] * lobe + o * np, dst = block.local[c.target] * lobe + o * np;
         for (size_t p = 0; p < np; ++p) {
           const size_t ps = mirror ? (sym.mirror_shift + np - p) % np : (p + np / 2) % np;
           rough[dst + p] = rough[src + ps];
@@ -358,12 +409,16 @@ Grid4DStats compute_brdf_grid4d(const EmbrechtsModel& model, const Axes4D& axes,
     t0 = std::chrono::steady_clock::now();
     Plane4D pl;
     pl.theta_i_index = i;
+    pl.lobes = block.lobes.data();
+    pl.n_lobes = block.lobes.size();
+    pl.last_of_plane = b + 1 == blocks.size();
     pl.rough = rough.data();
     pl.volume = volume.data();
     pl.q = q.data();
     pl.specular_albedo = spec.data();
     sink(pl);
     stats.sink_seconds += seconds_since(t0);
+    }
     if (progress) progress(static_cast<double>(i + 1) / nt);
   }
   return stats;

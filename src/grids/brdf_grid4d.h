@@ -12,8 +12,9 @@
 // volume term alpha_v (1 - rho_surf(w_i)) (1 - rho_surf(w_o)) / pi needs rho_surf(theta, phi) of anisotropic
 // slopes; it is computed once on the grid's own (theta, phi) axes (RhoSurfOnAxes).
 //
-// Memory is bounded: the grid is produced one theta_i plane (n_phi x n_theta x n_phi cells) at a time and handed
-// to a sink, never held whole. Computation and planes are in double (the file stores float32; the writer converts).
+// Memory is bounded: the grid is produced one theta_i plane (n_phi x n_theta x n_phi cells) at a time, or for
+// fine grids one block of a plane's lobes at a time (kGrid4DBlockBytes), and handed to a sink, never held whole.
+// Computation and planes are in double (the file stores float32; the writer converts).
 // Every cell depends on its own angles only, so the result is bit-identical for any number of threads.
 //
 // Symmetry used: the central symmetry of every slope distribution (w(-gamma) = w(gamma)) makes the lobe of
@@ -59,9 +60,14 @@ RhoSurfOnAxes rho_surf_on_axes(const EmbrechtsModel& model, const Axes4D& axes, 
 // the 4D job uses when the r-tables have already built the table (volume term present).
 RhoSurfOnAxes rho_surf_on_axes(const RhoSurfTable& table, const Axes4D& axes);
 
-// One theta_i plane of the grid, [(j * n_theta + o) * n_phi + p] for (phi_i[j], theta_o[o], phi_o[p]), sr^-1.
+// One theta_i plane of the grid, or a block of its lobes: [(k * n_theta + o) * n_phi + p] for (phi_i[lobes[k]],
+// theta_o[o], phi_o[p]), sr^-1, k < n_lobes, lobes ascending. A plane whose three terms in double fit the block
+// budget comes whole (lobes = 0 .. n_phi - 1); a larger one in blocks of whole lobes, the last with last_of_plane.
 struct Plane4D {
   std::size_t theta_i_index = 0;
+  const std::size_t* lobes = nullptr;  // phi_i indices of the lobes in the arrays
+  std::size_t n_lobes = 0;
+  bool last_of_plane = true;
   const double* rough = nullptr;
   const double* volume = nullptr;
   const double* q = nullptr;
@@ -76,10 +82,15 @@ struct Grid4DStats {
   bool fast_kernel = false;    // the vectorised anisotropic-Gaussian kernel ran (real index, eq. (4) or C1 C2)
   std::size_t lobes_computed = 0;  // lobes (phi_i) per plane computed; the others are symmetric copies
   bool mirror_used = false;        // the texture mirror plane served (see the symmetry note above)
+  std::size_t blocks_per_plane = 1;  // lobe blocks per theta_i plane (the memory budget)
 };
 
-// Computes the grid plane by plane and calls sink(plane) from the calling thread after each theta_i plane (in
-// increasing theta_i; the pointers are valid during the call only). force_general = true uses
+// Budget for the plane buffers (rough, volume, q in double) of one block of lobes: with the writer's two sets of
+// encoded chunks (io/brdf4d_file.h) the 4D job's peak memory stays near 400 MiB for any grid size.
+inline constexpr std::size_t kGrid4DBlockBytes = std::size_t{192} << 20;
+
+// Computes the grid plane by plane and calls sink(plane) from the calling thread after each theta_i plane, or each
+// block of its lobes (in increasing theta_i; the pointers are valid during the call only). force_general = true uses
 // EmbrechtsModel::rough for every cell (for tests of the fast kernel). rho (optional) is a precomputed rho_surf
 // on the same axes; otherwise it is computed with `tolerance`. skip_plane (optional): planes i with
 // skip_plane(i) true are neither computed nor handed to the sink (a resumed run, docs/checkpoints.md); the others
@@ -88,6 +99,7 @@ Grid4DStats compute_brdf_grid4d(const EmbrechtsModel& model, const Axes4D& axes,
                                 const std::function<void(const Plane4D&)>& sink,
                                 const std::function<void(double)>& progress = {}, bool force_general = false,
                                 const RhoSurfOnAxes* rho = nullptr,
-                                const std::function<bool(std::size_t)>& skip_plane = {});
+                                const std::function<bool(std::size_t)>& skip_plane = {},
+                                std::size_t max_block_bytes = kGrid4DBlockBytes);
 
 }  // namespace rb

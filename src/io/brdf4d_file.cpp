@@ -111,16 +111,17 @@ struct Brdf4DWriter::Impl {
   h5::Group group;
   h5::Dataset theta_i, phi_i, theta_o, phi_o;
   h5::Dataset data[3];  // q, rough, volume
-  std::vector<Chunk> chunks[2];  // 3 * n_phi per plane; one set is encoded while the other is stored
+  std::vector<Chunk> chunks[2];  // 3 per lobe of a block; one set is encoded while the other is stored
+  std::vector<hsize_t> lobes[2];  // phi_i index of each lobe of the set
   int next_set = 0;
   std::size_t raw = 0, stored = 0;
   std::future<void> storing;  // the plane being stored (last member: destroyed, i.e. waited for, first)
 
   void store(int set, hsize_t theta_i_index) {
-    const std::size_t np = axes.phi_deg.size(), lobe = axes.theta_deg.size() * np;
-    for (std::size_t c = 0; c < 3 * np; ++c) {
-      const std::size_t k = c / np, j = c % np;
-      const hsize_t offset[4] = {theta_i_index, j, 0, 0};
+    const std::size_t np = axes.phi_deg.size(), lobe = axes.theta_deg.size() * np, nl = lobes[set].size();
+    for (std::size_t c = 0; c < 3 * nl; ++c) {
+      const std::size_t k = c / nl, j = c % nl;
+      const hsize_t offset[4] = {theta_i_index, lobes[set][j], 0, 0};
       const Chunk& ch = chunks[set][c];
       h5::check(H5Dwrite_chunk(data[k].id(), H5P_DEFAULT, ch.filter_mask, offset, ch.bytes.size(), ch.bytes.data()),
                 "write chunk of " + data[k].path());
@@ -163,7 +164,6 @@ Brdf4DWriter::Brdf4DWriter(const h5::Group& root, const Axes4D& axes, const Brdf
     h5::attach_scale(s.data[k], 3, s.phi_o);
   }
   s.data[0].set_attribute("description", "luminance coefficient (BRDF) without the specular delta term, rough + volume");
-  for (auto& set : s.chunks) set.resize(3 * np);
 }
 
 Brdf4DWriter::Brdf4DWriter(Reopen, const h5::Group& root, const Axes4D& axes, const Brdf4DStorage& storage)
@@ -183,7 +183,6 @@ Brdf4DWriter::Brdf4DWriter(Reopen, const h5::Group& root, const Axes4D& axes, co
     if (s.data[k].shape() != std::vector<hsize_t>{nt, np, nt, np})
       throw h5::Error(s.data[k].path() + " does not have the shape of the grid's axes");
   }
-  for (auto& set : s.chunks) set.resize(3 * np);
 }
 
 Brdf4DWriter::~Brdf4DWriter() {
@@ -199,7 +198,10 @@ void Brdf4DWriter::write_plane(const Plane4D& plane, std::function<void()> after
   const int nthreads = s.storage.threads > 0 ? s.storage.threads : omp_get_max_threads();
   // The set the previous plane is not using: its last user, two planes back, was waited for below.
   const int set = s.next_set;
+  const std::size_t nl = plane.n_lobes;
   std::vector<Chunk>& chunks = s.chunks[set];
+  if (chunks.size() < 3 * nl) chunks.resize(3 * nl);
+  s.lobes[set].assign(plane.lobes, plane.lobes + nl);
   bool finite = true;
 #pragma omp parallel num_threads(nthreads) reduction(&& : finite)
   {
@@ -207,8 +209,8 @@ void Brdf4DWriter::write_plane(const Plane4D& plane, std::function<void()> after
     std::vector<float> narrow;
     Deflater deflater;
 #pragma omp for schedule(dynamic, 1)
-    for (long c = 0; c < static_cast<long>(3 * np); ++c) {
-      const std::size_t k = static_cast<std::size_t>(c) / np, j = static_cast<std::size_t>(c) % np;
+    for (long c = 0; c < static_cast<long>(3 * nl); ++c) {
+      const std::size_t k = static_cast<std::size_t>(c) / nl, j = static_cast<std::size_t>(c) % nl;
       finite = encode(src[k] + j * lobe, lobe, s.storage.deflate_level, deflater, narrow, scratch, chunks[c]) && finite;
     }
   }

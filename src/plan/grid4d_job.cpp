@@ -101,7 +101,7 @@ void stream_grid(Brdf4DWriter& writer, PlaneRecords& rec, const JobResult& job, 
       [&](const Plane4D& plane) {
         const std::size_t i = plane.theta_i_index;
         rec.specular_albedo[i] = plane.specular_albedo[0];
-        if (!cp) {
+        if (!cp || !plane.last_of_plane) {  // a plane in blocks is recorded with its last block
           writer.write_plane(plane);
           return;
         }

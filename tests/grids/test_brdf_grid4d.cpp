@@ -24,12 +24,13 @@ namespace {
 struct Full4D {
   std::vector<double> rough, volume, q, spec;
   size_t nt = 0, np = 0;
+  size_t blocks_seen = 0, lobes_seen = 0, last_flags = 0;
   Grid4DStats stats;
   size_t at(size_t i, size_t j, size_t o, size_t p) const { return ((i * np + j) * nt + o) * np + p; }
 };
 
 Full4D compute_full(const EmbrechtsModel& m, const Axes4D& axes, int threads, bool general = false,
-                    double tol = 1e-6) {
+                    double tol = 1e-6, std::size_t block_bytes = kGrid4DBlockBytes) {
   Full4D f;
   f.nt = axes.theta_deg.size();
   f.np = axes.phi_deg.size();
@@ -41,12 +42,19 @@ Full4D compute_full(const EmbrechtsModel& m, const Axes4D& axes, int threads, bo
   f.stats = compute_brdf_grid4d(
       m, axes, tol, threads,
       [&](const Plane4D& pl) {
-        std::memcpy(&f.rough[pl.theta_i_index * plane], pl.rough, plane * sizeof(double));
-        std::memcpy(&f.volume[pl.theta_i_index * plane], pl.volume, plane * sizeof(double));
-        std::memcpy(&f.q[pl.theta_i_index * plane], pl.q, plane * sizeof(double));
+        const size_t lobe = f.nt * f.np;
+        for (size_t k = 0; k < pl.n_lobes; ++k) {
+          const size_t at = pl.theta_i_index * plane + pl.lobes[k] * lobe;
+          std::memcpy(&f.rough[at], pl.rough + k * lobe, lobe * sizeof(double));
+          std::memcpy(&f.volume[at], pl.volume + k * lobe, lobe * sizeof(double));
+          std::memcpy(&f.q[at], pl.q + k * lobe, lobe * sizeof(double));
+          f.blocks_seen += 1;
+        }
+        f.lobes_seen += pl.n_lobes;
+        f.last_flags += pl.last_of_plane;
         f.spec[pl.theta_i_index] = pl.specular_albedo[0];
       },
-      {}, general);
+      {}, general, nullptr, {}, block_bytes);
   return f;
 }
 
@@ -207,6 +215,28 @@ TEST_CASE("4D: bit-identical for 1 and 2 threads") {
   const Full4D a = compute_full(*m, axes, 1), b = compute_full(*m, axes, 2);
   CHECK(std::memcmp(a.q.data(), b.q.data(), a.q.size() * sizeof(double)) == 0);
   CHECK(std::memcmp(a.rough.data(), b.rough.data(), a.rough.size() * sizeof(double)) == 0);
+}
+
+TEST_CASE("4D: planes in blocks of lobes (the memory budget) give the same grid bit for bit") {
+  // A budget of a few lobes splits each plane into many blocks of whole symmetry orbits; every lobe must arrive
+  // exactly once per plane, the last block flagged, and every value equal to the one-block computation.
+  for (double phi0 : {20.0, 27.0}) {  // with and without the mirror plane
+    const auto m = aniso_model(0.6, 2.5, phi0);
+    const Axes4D axes = uniform_axes_4d(10.0, 10.0);
+    const Full4D whole = compute_full(*m, axes, 2);
+    const size_t lobe_bytes = 3 * axes.theta_deg.size() * axes.phi_deg.size() * sizeof(double);
+    for (size_t lobes : {1u, 5u, 9u}) {
+      const Full4D parts = compute_full(*m, axes, 2, false, 1e-6, lobes * lobe_bytes);
+      INFO("phi0 " << phi0 << ", budget " << lobes << " lobes");
+      CHECK(whole.stats.blocks_per_plane == 1);
+      CHECK(parts.stats.blocks_per_plane > 1);
+      CHECK(parts.lobes_seen == axes.theta_deg.size() * axes.phi_deg.size());
+      CHECK(parts.last_flags == axes.theta_deg.size());
+      CHECK(std::memcmp(whole.q.data(), parts.q.data(), whole.q.size() * sizeof(double)) == 0);
+      CHECK(std::memcmp(whole.rough.data(), parts.rough.data(), whole.rough.size() * sizeof(double)) == 0);
+      CHECK(std::memcmp(whole.volume.data(), parts.volume.data(), whole.volume.size() * sizeof(double)) == 0);
+    }
+  }
 }
 
 TEST_CASE("4D: rho_surf on the axes uses the symmetries (far fewer integrals than cells)") {
