@@ -91,10 +91,12 @@ Action add_grid_command(CLI::App& app) {
       if (r.planes_resumed > 0)
         fmt::print(stderr, "roadbrdf: resumed {} of {} theta_i planes from the checkpoint\n", r.planes_resumed, r.n_theta);
       const double mb = 1e-6 * static_cast<double>(r.stored_bytes);
-      fmt::print("grid4d {} x {} x {} x {} = {} cells ({} kernel): rho_surf {:.3f} s ({} integrals), compute {:.3f} s, "
+      fmt::print("grid4d {} x {} x {} x {} = {} cells ({} kernel, {} of {} lobes per plane computed, {} block{} per "
+                 "plane): rho_surf {:.3f} s ({} integrals), compute {:.3f} s, "
                  "compress+write {:.3f} s, grid {:.3f} s ({:.3g} cells/s, {:.1f} MB/s stored, {:.1f} MB/s raw), "
                  "{:.1f} MB stored of {:.1f} MB raw, total {:.3f} s (r-tables {:.3f} s), {} threads, to {}\n",
-                 r.n_theta, r.n_phi, r.n_theta, r.n_phi, r.cells, r.fast_kernel ? "fast" : "general", r.rho_seconds,
+                 r.n_theta, r.n_phi, r.n_theta, r.n_phi, r.cells, r.fast_kernel ? "fast" : "general", r.lobes_computed,
+                 r.n_phi, r.blocks_per_plane, r.blocks_per_plane == 1 ? "" : "s", r.rho_seconds,
                  r.rho_evaluations, r.compute_seconds, r.write_seconds, r.grid_seconds,
                  static_cast<double>(r.cells) / r.grid_seconds, mb / r.grid_seconds,
                  1e-6 * static_cast<double>(r.raw_bytes) / r.grid_seconds, mb, 1e-6 * static_cast<double>(r.raw_bytes),

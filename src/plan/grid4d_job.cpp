@@ -127,6 +127,8 @@ void stream_grid(Brdf4DWriter& writer, PlaneRecords& rec, const JobResult& job, 
   rep.write_seconds = st.sink_seconds;
   rep.rho_evaluations = st.rho_evaluations;
   rep.fast_kernel = st.fast_kernel;
+  rep.lobes_computed = st.lobes_computed;
+  rep.blocks_per_plane = st.blocks_per_plane;
   rep.raw_bytes = writer.raw_bytes();
   rep.stored_bytes = writer.stored_bytes();
   rep.grid_seconds = since(tg);

@@ -30,6 +30,8 @@ struct Grid4DJobReport {
   std::size_t rho_evaluations = 0;
   std::size_t planes_resumed = 0;  // theta_i planes taken from the checkpoint (not computed by this run)
   bool fast_kernel = false;
+  std::size_t lobes_computed = 0;    // lobes per plane computed (the others are symmetric copies)
+  std::size_t blocks_per_plane = 1;  // lobe blocks per plane (memory budget, grids/brdf_grid4d.h)
   int threads = 1;
 };
 
