@@ -168,12 +168,18 @@ double rough_albedo(const EmbrechtsModel& model, double theta1, double phi1, con
         }
       }
       gaussian_albedo_integrand(*kernel, ex, ey, node_g.data(), node_g.size(), node_value.data());
-      // Any order of summation is the same sum to rounding (the terms are >= 0): let it vectorise.
+      // Four partial sums in a fixed pattern: any order is the same sum to rounding (the terms are >= 0), but a
+      // vectorised reduction would pick its order from the compiler's flags, and the result must not depend on
+      // them (an -O1 sanitizer build reproduces the shipped tables bit for bit).
       const double* wt = node_weight.data();
       const double* val = node_value.data();
       const size_t count = node_g.size();
-#pragma omp simd reduction(+ : sum)
-      for (size_t j = 0; j < count; ++j) sum += wt[j] * val[j];
+      double part[4] = {0.0, 0.0, 0.0, 0.0};
+      size_t j = 0;
+      for (; j + 4 <= count; j += 4)
+        for (size_t l = 0; l < 4; ++l) part[l] += wt[j + l] * val[j + l];
+      for (size_t l = 0; j < count; ++j, ++l) part[l] += wt[j] * val[j];
+      sum = (part[0] + part[1]) + (part[2] + part[3]);
       if (options.node_count) *options.node_count += count;
       return sum;
     }

@@ -34,7 +34,7 @@ void check_round_trip(const std::vector<unsigned char>& data, std::size_t plane_
   zlib_planes(data.data(), plane_bytes, planes, rle, stream);
   const std::vector<unsigned char> back = inflate_all(stream, data.size());
   REQUIRE(back.size() == data.size());
-  CHECK(std::memcmp(back.data(), data.data(), data.size()) == 0);
+  CHECK((data.empty() || std::memcmp(back.data(), data.data(), data.size()) == 0));
 }
 
 }  // namespace
