@@ -1,5 +1,5 @@
 #include "grids/brdf_grid.h"
-#include "grids/vector_exp.h"
+#include "integrate/vector_exp.h"
 
 #include <algorithm>
 #include <bit>

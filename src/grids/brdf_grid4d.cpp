@@ -8,7 +8,7 @@
 #include <optional>
 #include <omp.h>
 
-#include "grids/vector_exp.h"
+#include "integrate/vector_exp.h"
 #include "model/anisotropic_gaussian_slopes.h"
 #include "model/gaussian_slopes.h"
 #include "model/geometry.h"

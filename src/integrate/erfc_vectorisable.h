@@ -8,37 +8,14 @@
 // scripts/fit_erfcx_chebyshev.py at 40 digits) is truncated below 2e-18, then evaluated in powers of u. F = (1 + sqrt(pi) x) erfcx lies in
 // [1, 1.2], so the rounding of the recurrence stays relative to the result (with erfcx itself, which falls to
 // 0.02 at x = 26, it cost 4e-15 there). erfc = exp(-x^2) erfcx with x^2 = h + l split exactly (Dekker:
-// h = x_h^2 with x_h the upper 26 bits of x, so h is exact), exp(-h) by exp_short_latency and exp(-l),
-// |l| < 1e-5, by its cubic Taylor polynomial: the rounding of x^2 (676 eps relative at x = 26) never enters.
+// h = x_h^2 with x_h the upper 26 bits of x, so h is exact), exp(-h) by exp_short_latency (integrate/vector_exp.h)
+// and exp(-l), |l| < 1e-5, by its cubic Taylor polynomial: the rounding of x^2 (676 eps relative at x = 26) never
+// enters.
 // Contract: x in [0, 26] (the caller clamps; outside the series is meaningless). Accuracy against std::erfc:
 // tests/integrate/test_rough_albedo_kernel.cpp (measured maximum stated there).
-#include <bit>
+#include "integrate/vector_exp.h"
 
 namespace rb {
-
-// exp(x) for x in [-708, 0] like exp_vectorisable (grids/vector_exp.h: Cody-Waite reduction, the degree-13 Taylor
-// polynomial of e^r on |r| <= ln2 / 2, 2^k in the exponent bits), with the polynomial evaluated by Estrin's scheme
-// instead of Horner's: depth 5 instead of 13 dependent multiply-adds. In the rough-albedo kernel, whose node
-// loop holds three exponentials, the Horner chains' latency (not their arithmetic) bounded the loop. The
-// reassociation costs at most ~1 ulp more (tests/integrate/test_rough_albedo_kernel.cpp: measured against
-// std::exp). The caller keeps x in range.
-inline double exp_short_latency(double x) {
-  constexpr double kLog2e = 1.4426950408889634074;
-  constexpr double kLn2Hi = 6.93147180369123816490e-01, kLn2Lo = 1.90821492927058770002e-10;
-  constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52: adding it rounds to an integer
-  const double k = (x * kLog2e + kRound) - kRound;
-  const double r = (x - k * kLn2Hi) - k * kLn2Lo;
-  const double r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
-  // Pairs c_2i + c_2i+1 r of the Taylor coefficients 1 / k!.
-  const double p0 = 1.0 + r, p1 = 0.5 + r * (1.0 / 6.0), p2 = 1.0 / 24.0 + r * (1.0 / 120.0),
-               p3 = 1.0 / 720.0 + r * (1.0 / 5040.0), p4 = 1.0 / 40320.0 + r * (1.0 / 362880.0),
-               p5 = 1.0 / 3628800.0 + r * (1.0 / 39916800.0), p6 = 1.0 / 479001600.0 + r * (1.0 / 6227020800.0);
-  const double q0 = p0 + p1 * r2, q1 = p2 + p3 * r2, q2 = p4 + p5 * r2;
-  const double o0 = q0 + q1 * r4, o1 = q2 + p6 * r4;
-  const double p = o0 + o1 * r8;
-  const auto biased = std::bit_cast<unsigned long long>(k + (1023.0 + 4503599627370496.0));
-  return p * std::bit_cast<double>(biased << 52);
-}
 
 namespace erfc_detail {
 // (1 + sqrt(pi) x) erfcx(x) as a polynomial of degree 23 in u: the Chebyshev series (K = 4, y_max = 11 / 15) of

@@ -12,7 +12,7 @@
 //    so a = s_e cot(theta_o) = cos2 / sqrt(Q) and sin / (2 s_e sqrt(pi)) = sqrt(Q) / (2 sqrt(pi)):
 //      cos2 Lambda = sqrt(Q) exp(-a^2) / (2 sqrt(pi)) - cos2 erfc(a) / 2,
 //    with erfc(a) = exp(-a^2) erfcx(a) (erfcx_times_linear of integrate/erfc_vectorisable.h; Lambda = 0 for
-//    a > 26, as in the general code) and exp by exp_short_latency (same header, <= 2 ulp);
+//    a > 26, as in the general code) and exp by exp_short_latency (integrate/vector_exp.h, <= 2 ulp);
 //  - Fresnel (real n) as one quotient, written without the cancellation of the general form as n -> 1 (there the
 //    general code loses ~ eps 2 c^2 / (n^2 - 1) relative: 1e-10 at n = 1.000001; this kernel does not);
 //  - eq. (4) over cos1 cos2 with min(C1, C2) / (cos1 cos2) = 1 / max(d1 cos2, d2 cos1) (d = cos (1 + Lambda)),

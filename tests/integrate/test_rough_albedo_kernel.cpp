@@ -15,6 +15,7 @@
 #include "integrate/rho_surf.h"
 #include "integrate/erfc_vectorisable.h"
 #include "integrate/rough_albedo_gaussian_kernel.h"
+#include "integrate/vector_exp.h"
 #include "model/anisotropic_gaussian_slopes.h"
 #include "model/geometry.h"
 #include "model/student_t_slopes.h"
@@ -153,17 +154,20 @@ TEST_CASE("erfc_vectorisable agrees with std::erfc to 2e-15 relative on [0, 26]"
   CHECK(worst_x_erfcx <= 2e-15);
 }
 
-TEST_CASE("exp_short_latency is within 2 ulp of std::exp on [-708, 0]") {
+TEST_CASE("exp_short_latency and exp_vectorisable are within 2 ulp of std::exp on [-708, 0]") {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-708.0, 0.0);
-  double worst = 0.0;
+  double worst = 0.0, worst_horner = 0.0;
   for (int i = 0; i < 2000000; ++i) {
     const double x = i % 2 ? u(rng) : -1e-6 * i;
     const double ref = std::exp(x);
-    worst = std::max(worst, std::abs(exp_short_latency(x) - ref) / (std::nextafter(ref, 2.0 * ref) - ref));
+    const double ulp = std::nextafter(ref, 2.0 * ref) - ref;
+    worst = std::max(worst, std::abs(exp_short_latency(x) - ref) / ulp);
+    worst_horner = std::max(worst_horner, std::abs(exp_vectorisable(x) - ref) / ulp);
   }
-  MESSAGE("exp_short_latency: max difference " << worst << " ulp");
+  MESSAGE("exp_short_latency: max difference " << worst << " ulp; exp_vectorisable: " << worst_horner << " ulp");
   CHECK(worst <= 2.0);
+  CHECK(worst_horner <= 2.0);
 }
 
 TEST_CASE("The Gaussian kernel applies exactly where it should") {
