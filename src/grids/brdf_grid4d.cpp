@@ -58,9 +58,13 @@ bool half_turn_symmetric_axis(const std::vector<double>& phi_deg) {
 struct LobeCopy {
   size_t target, source;
 };
-struct LobeSymmetry {
-  std::vector<size_t> computed;
+// A computed lobe with the lobes copied from it: its mirror image first, then the half turns of both.
+struct LobeOrbit {
+  std::vector<size_t> lobes;  // the computed lobe first
   std::vector<LobeCopy> mirrored, half_turned;
+};
+struct LobeSymmetry {
+  std::vector<LobeOrbit> orbits;
   size_t mirror_shift = 0;  // mirror(p) = (mirror_shift - p) mod n_phi
   bool mirror_used = false;
 };
@@ -90,13 +94,15 @@ LobeSymmetry lobe_symmetry(const EmbrechtsModel& model, const std::vector<double
   for (size_t j = 0; j < np; ++j) {
     if (assigned[j]) continue;
     assigned[j] = 1;
-    sym.computed.push_back(j);
+    LobeOrbit orbit;
+    orbit.lobes.push_back(j);
     size_t mj = j;
     if (sym.mirror_used) {
       mj = (sym.mirror_shift + np - j) % np;
       if (!assigned[mj]) {
         assigned[mj] = 1;
-        sym.mirrored.push_back({mj, j});
+        orbit.mirrored.push_back({mj, j});
+        orbit.lobes.push_back(mj);
       }
     }
     if (half_turn) {
@@ -104,17 +110,19 @@ LobeSymmetry lobe_symmetry(const EmbrechtsModel& model, const std::vector<double
         const size_t h = (from + np / 2) % np;
         if (!assigned[h]) {
           assigned[h] = 1;
-          sym.half_turned.push_back({h, from});
+          orbit.half_turned.push_back({h, from});
+          orbit.lobes.push_back(h);
         }
       }
     }
+    sym.orbits.push_back(std::move(orbit));
   }
   return sym;
 }
 
-// The lobes of a plane in blocks that fit the memory budget: whole symmetry orbits (a computed lobe with its
-// copies), at most max_lobes lobes per block unless one orbit is larger; lobes ascending within a block (one
-// block: 0 .. n_phi - 1, the plane in its natural order).
+// The lobes of a plane in blocks that fit the memory budget: whole orbits, at most max_lobes lobes per block
+// unless one orbit is larger; lobes ascending within a block (one block: 0 .. n_phi - 1, the plane in its
+// natural order).
 struct LobeBlock {
   std::vector<size_t> lobes;     // phi_i indices, ascending: the order of the block's arrays
   std::vector<size_t> local;     // position in the block's arrays of every phi_i index of the block (n_phi)
@@ -123,27 +131,11 @@ struct LobeBlock {
 };
 
 std::vector<LobeBlock> lobe_blocks(const LobeSymmetry& sym, size_t np, size_t max_lobes) {
-  std::vector<std::vector<LobeCopy>> mirror_of(np), half_of(np);
-  for (const LobeCopy& c : sym.mirrored) mirror_of[c.source].push_back(c);
-  for (const LobeCopy& c : sym.half_turned) half_of[c.source].push_back(c);
   std::vector<LobeBlock> blocks(1);
-  for (size_t j : sym.computed) {
-    // The orbit of j: j, its mirror image, and the half turns of both.
-    LobeBlock orbit;
-    orbit.computed.push_back(j);
-    orbit.lobes.push_back(j);
-    for (const LobeCopy& c : mirror_of[j]) {
-      orbit.mirrored.push_back(c);
-      orbit.lobes.push_back(c.target);
-    }
-    for (size_t n = orbit.lobes.size(), k = 0; k < n; ++k)
-      for (const LobeCopy& c : half_of[orbit.lobes[k]]) {
-        orbit.half_turned.push_back(c);
-        orbit.lobes.push_back(c.target);
-      }
+  for (const LobeOrbit& orbit : sym.orbits) {
     LobeBlock* into = &blocks.back();
     if (!into->lobes.empty() && into->lobes.size() + orbit.lobes.size() > max_lobes) into = &blocks.emplace_back();
-    into->computed.insert(into->computed.end(), orbit.computed.begin(), orbit.computed.end());
+    into->computed.push_back(orbit.lobes.front());
     into->lobes.insert(into->lobes.end(), orbit.lobes.begin(), orbit.lobes.end());
     into->mirrored.insert(into->mirrored.end(), orbit.mirrored.begin(), orbit.mirrored.end());
     into->half_turned.insert(into->half_turned.end(), orbit.half_turned.begin(), orbit.half_turned.end());
@@ -331,7 +323,7 @@ Grid4DStats compute_brdf_grid4d(const EmbrechtsModel& model, const Axes4D& axes,
     av[p] = -s0 * cx + c0 * sy;
   }
   const LobeSymmetry sym = lobe_symmetry(model, axes.phi_deg);
-  stats.lobes_computed = sym.computed.size();
+  stats.lobes_computed = sym.orbits.size();
   stats.mirror_used = sym.mirror_used;
 
   const size_t lobe = nt * np;
