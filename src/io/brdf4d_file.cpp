@@ -115,6 +115,7 @@ struct Brdf4DWriter::Impl {
   std::vector<hsize_t> lobes[2];  // phi_i index of each lobe of the set
   int next_set = 0;
   std::size_t raw = 0, stored = 0;
+  int fd = -1;  // the file's descriptor for h5::start_writeback, taken on the caller's thread
   std::future<void> storing;  // the plane being stored (last member: destroyed, i.e. waited for, first)
 
   void store(int set, hsize_t theta_i_index) {
@@ -128,7 +129,7 @@ struct Brdf4DWriter::Impl {
       stored += ch.bytes.size();
       raw += lobe * sizeof(float);
     }
-    h5::start_writeback(group);
+    h5::start_writeback(fd);
   }
   void wait() {
     if (storing.valid()) storing.get();  // rethrows a failure of the writer's thread
@@ -164,6 +165,7 @@ Brdf4DWriter::Brdf4DWriter(const h5::Group& root, const Axes4D& axes, const Brdf
     h5::attach_scale(s.data[k], 3, s.phi_o);
   }
   s.data[0].set_attribute("description", "luminance coefficient (BRDF) without the specular delta term, rough + volume");
+  s.fd = h5::posix_descriptor(s.group);
 }
 
 Brdf4DWriter::Brdf4DWriter(Reopen, const h5::Group& root, const Axes4D& axes, const Brdf4DStorage& storage)
@@ -183,6 +185,7 @@ Brdf4DWriter::Brdf4DWriter(Reopen, const h5::Group& root, const Axes4D& axes, co
     if (s.data[k].shape() != std::vector<hsize_t>{nt, np, nt, np})
       throw h5::Error(s.data[k].path() + " does not have the shape of the grid's axes");
   }
+  s.fd = h5::posix_descriptor(s.group);
 }
 
 Brdf4DWriter::~Brdf4DWriter() {

@@ -509,20 +509,26 @@ void File::flush() const {
   check(H5Fflush(handle_.id(), H5F_SCOPE_GLOBAL), "flush '" + filename_ + "'");
 }
 
-void start_writeback(const Object& object) noexcept {
-#if defined(__linux__)
-  if (!object.valid()) return;
+int posix_descriptor(const Object& object) noexcept {
+  if (!object.valid()) return -1;
   const hid_t file = H5Iget_file_id(object.id());
-  if (file < 0) return;
+  if (file < 0) return -1;
+  int fd = -1;
   void* handle = nullptr;
-  hid_t fapl = H5Fget_access_plist(file);
+  const hid_t fapl = H5Fget_access_plist(file);
   // Only the sec2 (POSIX) driver hands out an int file descriptor.
   if (fapl >= 0 && H5Pget_driver(fapl) == H5FD_SEC2 && H5Fget_vfd_handle(file, fapl, &handle) >= 0 && handle)
-    ::sync_file_range(*static_cast<int*>(handle), 0, 0, SYNC_FILE_RANGE_WRITE);
+    fd = *static_cast<int*>(handle);
   if (fapl >= 0) H5Pclose(fapl);
   H5Fclose(file);
+  return fd;
+}
+
+void start_writeback(int fd) noexcept {
+#if defined(__linux__)
+  if (fd >= 0) ::sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE);
 #else
-  (void)object;
+  (void)fd;
 #endif
 }
 

@@ -85,17 +85,6 @@ void stream_grid(Brdf4DWriter& writer, PlaneRecords& rec, const JobResult& job, 
   rep.rho_seconds = since(tr);
   if (stop_requested(stop)) throw Interrupted("interrupted before the 4D grid");
   for (std::uint8_t d : rec.done) rep.planes_resumed += d != 0;
-  // The writer stores each plane on its own thread, with `rec` and the checkpoint in use there: whatever ends the
-  // loop early, that thread is done before the exception leaves (and destroys them).
-  struct WaitForWriter {
-    Brdf4DWriter& w;
-    ~WaitForWriter() {
-      try {
-        w.wait();  // after finish() nothing is pending; an unwinding run keeps its own error
-      } catch (...) {
-      }
-    }
-  } wait_for_writer{writer};
   const Grid4DStats st = compute_brdf_grid4d(
       *job.model, axes, scene.tolerance, job.threads,
       [&](const Plane4D& plane) {
@@ -149,9 +138,12 @@ Grid4DJobReport run_grid4d_job(const Scene& scene_in, const std::string& path, i
   rep.cells = axes.cells();
 
   // With a checkpoint: open it (or refuse) before any computation, and set up /brdf4d in it at once.
+  // Declared in this order so that they are destroyed in reverse: the writer stores planes on its own thread,
+  // with `rec` and the checkpoint in use there, and its destructor waits for that thread; whatever ends the run
+  // early, the records and the file outlive it.
   std::optional<CheckpointFile> cp;
-  std::unique_ptr<Brdf4DWriter> writer;
   PlaneRecords rec;
+  std::unique_ptr<Brdf4DWriter> writer;
   const int threads_hint = scene.threads > 0 ? scene.threads : 0;
   if (checkpoint.enabled) {
     cp.emplace(path, checkpoint.fingerprint, scene_in.source.dump(), checkpoint.policy, checkpoint.note);
