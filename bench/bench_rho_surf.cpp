@@ -51,11 +51,12 @@ static void BM_RhoSurfTableIsotropic(benchmark::State& state) {
 }
 BENCHMARK(BM_RhoSurfTableIsotropic)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 
-// One integral at tolerance 3e-7 (the 2D table's quadrature tolerance), incidence theta (deg) = range(0).
-static void BM_RoughAlbedoAnisotropic(benchmark::State& state) {
-  const EmbrechtsModel model = anisotropic_model();
+// One integral per iteration at incidence theta (deg) = range(0), azimuth phi1 (anisotropic models; isotropic
+// ones take the plane xz), with the node counters.
+static void run_albedo(benchmark::State& state, const EmbrechtsModel& model, double tolerance, bool force_general) {
   RoughAlbedoOptions opt;
-  opt.tolerance = 3e-7;
+  opt.tolerance = tolerance;
+  opt.force_general = force_general;
   const double theta = deg_to_rad(static_cast<double>(state.range(0)));
   std::size_t nodes = 0;
   opt.node_count = &nodes;
@@ -64,36 +65,18 @@ static void BM_RoughAlbedoAnisotropic(benchmark::State& state) {
   state.counters["ns_per_node"] =
       benchmark::Counter(static_cast<double>(nodes) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
+
+// Tolerance 3e-7: the 2D table's quadrature tolerance.
+static void BM_RoughAlbedoAnisotropic(benchmark::State& state) { run_albedo(state, anisotropic_model(), 3e-7, false); }
 // The same with the general per-node integrand (RoughAlbedoOptions::force_general): the reference path.
 static void BM_RoughAlbedoAnisotropicGeneral(benchmark::State& state) {
-  const EmbrechtsModel model = anisotropic_model();
-  RoughAlbedoOptions opt;
-  opt.tolerance = 3e-7;
-  opt.force_general = true;
-  const double theta = deg_to_rad(static_cast<double>(state.range(0)));
-  std::size_t nodes = 0;
-  opt.node_count = &nodes;
-  for (auto _ : state) benchmark::DoNotOptimize(rough_albedo(model, theta, 0.3, opt));
-  state.counters["nodes"] = static_cast<double>(nodes) / state.iterations();
-  state.counters["ns_per_node"] =
-      benchmark::Counter(static_cast<double>(nodes) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  run_albedo(state, anisotropic_model(), 3e-7, true);
 }
 BENCHMARK(BM_RoughAlbedoAnisotropicGeneral)->Arg(45)->Arg(85)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
 
 BENCHMARK(BM_RoughAlbedoAnisotropic)->Arg(0)->Arg(45)->Arg(85)->Arg(89)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
 
-static void BM_RoughAlbedoIsotropic(benchmark::State& state) {
-  const EmbrechtsModel model = isotropic_model(1.0);
-  RoughAlbedoOptions opt;
-  opt.tolerance = 1e-7;
-  const double theta = deg_to_rad(static_cast<double>(state.range(0)));
-  std::size_t nodes = 0;
-  opt.node_count = &nodes;
-  for (auto _ : state) benchmark::DoNotOptimize(rough_albedo(model, theta, opt));
-  state.counters["nodes"] = static_cast<double>(nodes) / state.iterations();
-  state.counters["ns_per_node"] =
-      benchmark::Counter(static_cast<double>(nodes) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
+static void BM_RoughAlbedoIsotropic(benchmark::State& state) { run_albedo(state, isotropic_model(1.0), 1e-7, false); }
 BENCHMARK(BM_RoughAlbedoIsotropic)->Arg(0)->Arg(45)->Arg(85)->Arg(89)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
 
 BENCHMARK_MAIN();
