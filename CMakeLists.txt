@@ -221,14 +221,17 @@ foreach(py ${PY_TESTS})
            WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 endforeach()
 
-# Micro-benchmarks (Google Benchmark, optional): every bench/bench_*.cpp is its own executable.
+# Micro-benchmarks (Google Benchmark, optional): every bench/bench_*.cpp is its own executable, built by the target
+# `benchmarks` (make bench) and not by default: no test needs them, and CI's build time is budgeted.
 find_package(benchmark QUIET)
 if(benchmark_FOUND AND NOT ROADBRDF_SANITIZE AND NOT ROADBRDF_FUZZ)
   file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/bench_*.cpp)
+  add_custom_target(benchmarks)
   foreach(bench_src ${BENCH_SOURCES})
     get_filename_component(bench_name ${bench_src} NAME_WE)
-    add_executable(${bench_name} ${bench_src})
+    add_executable(${bench_name} EXCLUDE_FROM_ALL ${bench_src})
     target_link_libraries(${bench_name} PRIVATE ${ROADBRDF_LIBS} benchmark::benchmark)
+    add_dependencies(benchmarks ${bench_name})
   endforeach()
 endif()
 

@@ -26,6 +26,7 @@ tables: build
 	scripts/make-tables.sh $(BUILD)/roadbrdf
 
 bench: build
+	@cmake --build $(BUILD) -j $(JOBS) --target benchmarks
 	scripts/bench.sh $(BUILD)
 
 # Accuracy versus time (README): CSV and PNG for the default and the very rough surface in docs/accuracy/.

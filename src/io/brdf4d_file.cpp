@@ -249,6 +249,27 @@ void Brdf4DWriter::finish(const RhoSurfOnAxes& rho, const std::vector<double>& s
   s.group = h5::Group();
 }
 
+std::string check_brdf4d_chunks(const h5::Group& root, const Axes4D& axes, const std::vector<std::uint8_t>& planes_done,
+                                std::uintmax_t file_bytes) {
+  const hsize_t nt = axes.theta_deg.size(), np = axes.phi_deg.size();
+  if (planes_done.size() != nt) return "its plane records do not match the grid's axes";
+  const char* names[3] = {"brdf4d/q", "brdf4d/terms/rough", "brdf4d/terms/volume"};
+  for (const char* name : names) {
+    const h5::Dataset d = root.open_dataset(name);
+    for (hsize_t i = 0; i < nt; ++i)
+      for (hsize_t j = 0; j < np; ++j) {
+        const auto where = d.chunk_location({i, j, 0, 0});
+        if (!where && planes_done[i])
+          return "theta_i plane " + std::to_string(i) + " is recorded as written but chunk (" + std::to_string(i) +
+                 ", " + std::to_string(j) + ") of /" + name + " is missing";
+        if (where && (where->address > file_bytes || where->stored_bytes > file_bytes - where->address))
+          return "chunk (" + std::to_string(i) + ", " + std::to_string(j) + ") of /" + name +
+                 " lies past the end of the file";
+      }
+  }
+  return "";
+}
+
 std::size_t Brdf4DWriter::raw_bytes() const { return impl_->raw; }
 std::size_t Brdf4DWriter::stored_bytes() const { return impl_->stored; }
 

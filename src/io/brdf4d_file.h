@@ -16,8 +16,11 @@
 // to start writing it to disk, h5::start_writeback), plane i + 1 is computed and encoded. The chunks are stored
 // in the same order as without that thread, so the file is the same byte for byte.
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "grids/brdf_grid4d.h"
 #include "io/hdf5.h"
@@ -61,5 +64,12 @@ class Brdf4DWriter {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// What is wrong with the /brdf4d under `root` that an earlier writer left (a checkpoint to resume), or "" if
+// nothing: every chunk in the index of q, rough and volume must lie within the file's first `file_bytes` bytes,
+// and every lobe of a theta_i plane recorded as written (planes_done[i] != 0) must have its three chunks. Reads
+// the whole chunk index, so a damaged index node throws h5::Error here rather than in the middle of the run.
+std::string check_brdf4d_chunks(const h5::Group& root, const Axes4D& axes, const std::vector<std::uint8_t>& planes_done,
+                                std::uintmax_t file_bytes);
 
 }  // namespace rb

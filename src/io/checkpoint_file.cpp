@@ -63,7 +63,7 @@ std::string fingerprint_hash(const std::string& text) {
 
 CheckpointFile::CheckpointFile(const std::filesystem::path& target, const std::string& fingerprint,
                                const std::string& scene_json, CheckpointPolicy policy,
-                               const std::function<void(const std::string&)>& note)
+                               const std::function<void(const std::string&)>& note, const CheckpointCheck& check)
     : target_(target), path_(checkpoint_path_of(target)) {
   std::error_code ec;
   const bool exists = std::filesystem::exists(path_, ec);
@@ -98,8 +98,17 @@ CheckpointFile::CheckpointFile(const std::filesystem::path& target, const std::s
     }
     if (problem.empty()) {
       file_ = h5::File::open_read_write(path_.string());
-      resumed_ = true;
-      return;
+      try {
+        file_.allocate_to_physical_end();
+        if (check) problem = check(file_.root());
+      } catch (const std::exception& e) {
+        problem = std::string("HDF5 cannot read it (") + e.what() + ")";
+      }
+      if (problem.empty()) {
+        resumed_ = true;
+        return;
+      }
+      file_ = h5::File();  // closed without a word: it is removed below
     }
     if (note) note("checkpoint '" + path_.string() + "' is not usable: " + problem + "; starting over");
   }

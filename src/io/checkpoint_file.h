@@ -14,9 +14,12 @@
 //
 // Consistency under SIGKILL. Every unit of work is recorded in two flushed steps: the data (flush), then its
 // completion flag (flush). The checkpoint's own datasets are written whole at creation, so later writes touch raw
-// data only. A process killed between the steps loses that unit, never marks an unwritten one as done. (A kill
-// in the middle of HDF5's metadata writes can still leave a file HDF5 cannot open: a resume then says so and
-// starts over, see CheckpointFile.)
+// data only. A process killed between the steps loses that unit, never marks an unwritten one as done. HDF5 1.10
+// has no journal, so what HDF5 wrote of its own since the last flush (chunk index nodes, the space they and the
+// chunks take) can be on disk without the superblock's record of it: a resume first moves the end of allocation
+// to the end of the file, so that nothing already written is allocated again. A kill in the middle of HDF5's
+// metadata writes can still leave a file HDF5 cannot open or an index it cannot read: a resume then says so and
+// starts over, see CheckpointFile.
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
@@ -58,6 +61,11 @@ std::string run_fingerprint(const std::string& command, const nlohmann::json& sc
 // FNV-1a 64 of `text` as 16 lower-case hex digits.
 std::string fingerprint_hash(const std::string& text);
 
+// A job's own check of a checkpoint it is about to resume, beyond what CheckpointFile checks (e.g. that the chunks
+// of the units recorded as done are in the file): given the root group of the reopened file, it returns what is
+// wrong, or "" if the checkpoint is usable. An h5::Error it throws counts as a problem too.
+using CheckpointCheck = std::function<std::string(const h5::Group& root)>;
+
 // How a job should checkpoint (plan/): off unless enabled.
 struct CheckpointRequest {
   bool enabled = false;
@@ -73,13 +81,16 @@ class CheckpointFile {
   // checkpoint it creates a fresh one (any policy). With one:
   //   refuse  -> CheckpointConflict ("... resume it with --resume or discard it with --restart");
   //   restart -> it is removed and a fresh one created;
-  //   resume  -> it is opened read-write. If HDF5 cannot open it or it was never made ready (killed during the
-  //              set-up), `note` is told so and a fresh one is created (nothing in it was usable); if its
+  //   resume  -> it is opened read-write, with its end of allocation moved to the end of the file
+  //              (h5::File::allocate_to_physical_end: a killed run may have written past the one recorded). If
+  //              HDF5 cannot open it, it was never made ready (killed during the set-up), or `check` finds a
+  //              problem, `note` is told so and a fresh one is created (nothing in it was usable); if its
   //              fingerprint differs, CheckpointConflict (nothing is changed: --restart discards it).
   // A fresh checkpoint has /checkpoint with the fingerprint but is not ready: the run creates its datasets, then
   // calls mark_ready(). Throws h5::Error / std::runtime_error on I/O failures.
   CheckpointFile(const std::filesystem::path& target, const std::string& fingerprint, const std::string& scene_json,
-                 CheckpointPolicy policy, const std::function<void(const std::string&)>& note = {});
+                 CheckpointPolicy policy, const std::function<void(const std::string&)>& note = {},
+                 const CheckpointCheck& check = {});
   ~CheckpointFile();  // closes the file if still open (never removes it); never throws
   CheckpointFile(const CheckpointFile&) = delete;
   CheckpointFile& operator=(const CheckpointFile&) = delete;

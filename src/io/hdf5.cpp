@@ -509,6 +509,12 @@ void File::flush() const {
   check(H5Fflush(handle_.id(), H5F_SCOPE_GLOBAL), "flush '" + filename_ + "'");
 }
 
+void File::allocate_to_physical_end() const {
+  ensure_quiet();
+  if (!handle_.valid()) throw Error("use of an empty (closed or moved-from) HDF5 file");
+  check(H5Fincrement_filesize(handle_.id(), 0), "extend the allocation of '" + filename_ + "' to its end");
+}
+
 int posix_descriptor(const Object& object) noexcept {
   if (!object.valid()) return -1;
   const hid_t file = H5Iget_file_id(object.id());
@@ -637,6 +643,18 @@ std::vector<hsize_t> Dataset::chunk_shape() const {
   if (rank < 0) fail(what);
   chunk.resize(static_cast<std::size_t>(rank));
   return chunk;
+}
+
+std::optional<Dataset::ChunkLocation> Dataset::chunk_location(const std::vector<hsize_t>& chunk_offset) const {
+  ensure_quiet();
+  if (chunk_offset.size() != shape().size()) throw Error("chunk offset of " + path() + ": wrong rank");
+  unsigned filter_mask = 0;
+  haddr_t address = HADDR_UNDEF;
+  hsize_t size = 0;
+  check(H5Dget_chunk_info_by_coord(id(), chunk_offset.data(), &filter_mask, &address, &size),
+        "chunk index of " + path());
+  if (address == HADDR_UNDEF) return std::nullopt;
+  return ChunkLocation{address, size};
 }
 
 namespace {

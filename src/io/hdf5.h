@@ -17,6 +17,7 @@
 #include <hdf5.h>
 
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -168,6 +169,13 @@ class File {
   bool valid() const noexcept { return handle_.valid(); }
   // Flushes everything to disk (H5Fflush, global scope).
   void flush() const;
+  // Makes the file's end of allocation (EOA) at least its physical size, so that HDF5 allocates new space only
+  // past every byte already in the file. Why: the EOA is recorded in the superblock at a flush, but chunks and
+  // metadata written since (raw data at once, metadata when the cache evicts it) lie beyond it. A process killed
+  // before its next flush leaves a file whose index can point past the recorded EOA: a writer that reopens it
+  // would then fail writing there ("addr overflow") or, worse, allocate new objects over those bytes. Call it
+  // right after open_read_write of a file that may have been left that way (H5Fincrement_filesize, 0 bytes).
+  void allocate_to_physical_end() const;
   // Flushes and closes the file now, reporting failures. Error if any group, dataset, attribute or
   // datatype of this file is still open: HDF5 would then keep the file open behind our back, and a caller
   // that renames or fsyncs the file next (see atomic_file.h) would see it incomplete. Destruction closes
@@ -230,6 +238,15 @@ class Dataset : public Object {
   std::vector<hsize_t> chunk_shape() const;  // {} if not chunked
   unsigned deflate_level() const;            // 0 if the deflate filter is absent
   bool has_shuffle() const;
+
+  // Where one chunk of a chunked dataset is stored, by the coordinates of its first element: its file address
+  // and stored (filtered) size, or nothing if the chunk was never written. Error if the chunk index cannot be
+  // read (e.g. a damaged file) or the dataset is not chunked.
+  struct ChunkLocation {
+    haddr_t address;
+    hsize_t stored_bytes;
+  };
+  std::optional<ChunkLocation> chunk_location(const std::vector<hsize_t>& chunk_offset) const;
 
  private:
   friend class Group;

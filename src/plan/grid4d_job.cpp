@@ -1,6 +1,7 @@
 #include "plan/grid4d_job.h"
 
 #include <chrono>
+#include <filesystem>
 #include <memory>
 #include <omp.h>
 #include <optional>
@@ -146,7 +147,14 @@ Grid4DJobReport run_grid4d_job(const Scene& scene_in, const std::string& path, i
   std::unique_ptr<Brdf4DWriter> writer;
   const int threads_hint = scene.threads > 0 ? scene.threads : 0;
   if (checkpoint.enabled) {
-    cp.emplace(path, checkpoint.fingerprint, scene_in.source.dump(), checkpoint.policy, checkpoint.note);
+    cp.emplace(path, checkpoint.fingerprint, scene_in.source.dump(), checkpoint.policy, checkpoint.note,
+               [&axes, file = checkpoint_path_of(path)](const h5::Group& root) -> std::string {
+                 // The chunks of the planes recorded as written, and every chunk in the index, are in the file.
+                 if (!root.exists("checkpoint/brdf4d/planes_done")) return "";
+                 const std::vector<double> done = root.open_dataset("checkpoint/brdf4d/planes_done").read_doubles();
+                 return check_brdf4d_chunks(root, axes, std::vector<std::uint8_t>(done.begin(), done.end()),
+                                            std::filesystem::file_size(file));
+               });
     writer = open_writer(cp->root(), axes, Brdf4DStorage{deflate_level, threads_hint}, &*cp, rec);
   }
 

@@ -2,10 +2,13 @@
 // second-order store's round trip through a closed and reopened file, and the commit that leaves only the result.
 #include <doctest/doctest.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "grids/brdf_grid4d.h"
+#include "io/brdf4d_file.h"
 #include "io/checkpoint_file.h"
 #include "io/hdf5.h"
 
@@ -121,4 +124,89 @@ TEST_CASE("checkpoint: an unreadable one is started over on resume; --restart di
   }
   CheckpointFile cp(target, run_fingerprint("x", {}, {}), "{}", CheckpointPolicy::restart);
   CHECK_FALSE(cp.resumed());
+}
+
+TEST_CASE("checkpoint: a job's check of the reopened file decides between resuming and starting over") {
+  const fs::path dir = fresh_dir("job-check");
+  const fs::path target = dir / "out.h5";
+  auto make = [&] {
+    CheckpointFile cp(target, fp_a, "{}", CheckpointPolicy::restart);
+    cp.state().create_group("unit").set_attribute("done", std::int64_t{1});
+    cp.mark_ready();
+  };
+  std::string told;
+  auto note = [&](const std::string& m) { told = m; };
+  make();
+  {
+    // The check sees the file as it was left.
+    bool saw_unit = false;
+    CheckpointFile cp(target, fp_a, "{}", CheckpointPolicy::resume, note, [&](const h5::Group& root) {
+      saw_unit = root.exists("checkpoint/unit");
+      return std::string();
+    });
+    CHECK(cp.resumed());
+    CHECK(saw_unit);
+    CHECK(told.empty());
+  }
+  {
+    CheckpointFile cp(target, fp_a, "{}", CheckpointPolicy::resume, note,
+                      [](const h5::Group&) { return std::string("plane 3 is recorded but missing"); });
+    CHECK_FALSE(cp.resumed());
+    CHECK(told.find("not usable: plane 3 is recorded but missing; starting over") != std::string::npos);
+    CHECK_FALSE(cp.state().exists("unit"));  // a fresh checkpoint
+  }
+  make();
+  told.clear();
+  {
+    CheckpointFile cp(target, fp_a, "{}", CheckpointPolicy::resume, note, [](const h5::Group& root) {
+      root.open_dataset("no/such/index");  // an index HDF5 cannot read
+      return std::string();
+    });
+    CHECK_FALSE(cp.resumed());
+    CHECK(told.find("HDF5 cannot read it") != std::string::npos);
+  }
+}
+
+TEST_CASE("check_brdf4d_chunks: planes recorded as written must have every chunk, and no chunk may lie past the end") {
+  const fs::path dir = fresh_dir("brdf4d-check");
+  const fs::path path = dir / "grid.h5";
+  const Axes4D axes = uniform_axes_4d(30, 90);  // 3 theta x 4 phi
+  const std::size_t nt = axes.theta_deg.size(), np = axes.phi_deg.size(), plane_cells = axes.plane_cells();
+  REQUIRE(nt == 3);
+  REQUIRE(np == 4);
+  {
+    h5::File file = h5::File::create(path.string());
+    Brdf4DWriter writer(file.root(), axes, Brdf4DStorage{1, 1});
+    std::vector<double> rough(plane_cells), volume(plane_cells), q(plane_cells), spec(np, 0.1);
+    const std::vector<std::size_t> lobes = {0, 1, 2, 3};
+    for (std::size_t i : {0, 2}) {  // plane 1 never written
+      for (std::size_t c = 0; c < plane_cells; ++c) {
+        rough[c] = 0.01 * static_cast<double>(c + i);
+        volume[c] = 0.002;
+        q[c] = rough[c] + volume[c];
+      }
+      Plane4D plane;
+      plane.theta_i_index = i;
+      plane.lobes = lobes.data();
+      plane.n_lobes = lobes.size();
+      plane.rough = rough.data();
+      plane.volume = volume.data();
+      plane.q = q.data();
+      plane.specular_albedo = spec.data();
+      writer.write_plane(plane);
+    }
+    writer.wait();
+  }
+  h5::File file = h5::File::open_read_only(path.string());
+  const std::uintmax_t size = fs::file_size(path);
+  CHECK(check_brdf4d_chunks(file.root(), axes, {1, 0, 1}, size) == "");
+  CHECK(check_brdf4d_chunks(file.root(), axes, {0, 0, 0}, size) == "");
+  const std::string missing = check_brdf4d_chunks(file.root(), axes, {1, 1, 1}, size);
+  CHECK(missing.find("theta_i plane 1 is recorded as written but chunk (1, 0) of /brdf4d/q is missing") == 0);
+  // As if the file ended before the last chunk of q (a reader would find garbage or nothing there).
+  const auto last = file.root().open_dataset("brdf4d/q").chunk_location({2, 3, 0, 0});
+  REQUIRE(last.has_value());
+  const std::string beyond = check_brdf4d_chunks(file.root(), axes, {1, 0, 1}, last->address + last->stored_bytes - 1);
+  CHECK(beyond.find("lies past the end of the file") != std::string::npos);
+  CHECK(check_brdf4d_chunks(file.root(), axes, {1, 0}, size).find("do not match") != std::string::npos);
 }

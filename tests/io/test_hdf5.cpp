@@ -12,6 +12,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -510,4 +511,100 @@ TEST_CASE("Unsigned and narrow integers become int64 attributes; values beyond i
   CHECK(root.read_double_attribute("float") == 0.5);
   CHECK_THROWS_AS(root.set_attribute("huge", std::numeric_limits<std::uint64_t>::max()), h5::Error);
   CHECK_FALSE(root.has_attribute("huge"));
+}
+
+namespace {
+// The end-of-allocation address recorded in the superblock (format versions 0 and 1, 8-byte offsets: the
+// layout of HDF5's file format specification, section II.A) and its file offset.
+std::pair<std::uint64_t, std::streamoff> recorded_eoa(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char head[64] = {};
+  in.read(reinterpret_cast<char*>(head), sizeof head);
+  REQUIRE(std::string(reinterpret_cast<char*>(head), 8) == "\x89HDF\r\n\x1a\n");
+  REQUIRE(head[8] <= 1);    // superblock version
+  REQUIRE(head[13] == 8);   // size of offsets
+  const std::streamoff at = head[8] == 0 ? 40 : 44;
+  std::uint64_t eoa = 0;
+  for (int b = 7; b >= 0; --b) eoa = eoa << 8 | head[at + b];
+  return {eoa, at};
+}
+void record_eoa(const std::string& path, std::uint64_t eoa, std::streamoff at) {
+  std::fstream io(path, std::ios::binary | std::ios::in | std::ios::out);
+  io.seekp(at);
+  for (int b = 0; b < 8; ++b) io.put(static_cast<char>(eoa >> (8 * b) & 0xff));
+}
+}  // namespace
+
+TEST_CASE("A file whose superblock lags behind its chunks (a writer killed before its flush) is written safely "
+          "after allocate_to_physical_end") {
+  // The state a SIGKILL can leave: chunks and the index nodes that point to them are on disk, the superblock's
+  // end of allocation (EOA) is from an earlier flush. Made exactly here by writing a second batch of chunks and
+  // then putting the EOA of the first batch back into the superblock.
+  const std::string path = temp_path("lagging-eoa.h5");
+  const hsize_t n_chunks = 20, chunk = 256;
+  auto value = [](hsize_t c, hsize_t e, double batch) { return batch * 1e6 + 1000.0 * c + e; };
+  auto write_chunk = [&](const h5::Dataset& d, hsize_t c, double batch) {
+    std::vector<double> v(chunk);
+    for (hsize_t e = 0; e < chunk; ++e) v[e] = value(c, e, batch);
+    const hsize_t offset[2] = {c, 0};
+    return H5Dwrite_chunk(d.id(), H5P_DEFAULT, 0, offset, chunk * sizeof(double), v.data());
+  };
+  {
+    h5::File file = h5::File::create(path);
+    const h5::Dataset d = h5::create_dataset(file.root(), "d", {n_chunks, chunk}, "float64", {.chunk = {1, chunk}});
+    for (hsize_t c = 0; c < 8; ++c) REQUIRE(write_chunk(d, c, 1) >= 0);
+  }
+  const auto [eoa_first, eoa_at] = recorded_eoa(path);
+  CHECK(eoa_first == fs::file_size(path));
+  {
+    h5::File file = h5::File::open_read_write(path);
+    const h5::Dataset d = file.root().open_dataset("d");
+    for (hsize_t c = 8; c < 16; ++c) REQUIRE(write_chunk(d, c, 2) >= 0);
+    // Where the chunks are, as the index says: the second batch past the first EOA; never-written chunks absent.
+    const auto second = d.chunk_location({12, 0});
+    REQUIRE(second.has_value());
+    CHECK(second->address >= eoa_first);
+    CHECK(second->stored_bytes == chunk * sizeof(double));
+    CHECK_FALSE(d.chunk_location({17, 0}).has_value());
+    CHECK_THROWS_AS(d.chunk_location({12}), h5::Error);
+  }
+  const std::uint64_t physical = fs::file_size(path);
+  REQUIRE(recorded_eoa(path).first == physical);
+  REQUIRE(physical > eoa_first);
+  record_eoa(path, eoa_first, eoa_at);
+
+  // As the file is: rewriting a chunk of the second batch fails, as the resumed 4D runs did.
+  const std::string as_left = temp_path("lagging-eoa-as-left.h5");
+  fs::copy_file(path, as_left, fs::copy_options::overwrite_existing);
+  {
+    h5::File file = h5::File::open_read_write(as_left);
+    const h5::Dataset d = file.root().open_dataset("d");
+    CHECK(write_chunk(d, 12, 3) < 0);
+    H5Eclear2(H5E_DEFAULT);
+  }
+
+  // With the allocation moved to the physical end: the rewrite succeeds, a new object is placed past every
+  // chunk, and every chunk reads back as it was written.
+  {
+    h5::File file = h5::File::open_read_write(path);
+    file.allocate_to_physical_end();
+    const h5::Dataset d = file.root().open_dataset("d");
+    CHECK(write_chunk(d, 12, 3) >= 0);
+    CHECK(write_chunk(d, 16, 3) >= 0);
+    std::vector<double> extra(4096);
+    for (std::size_t e = 0; e < extra.size(); ++e) extra[e] = -1.0 - static_cast<double>(e);
+    h5::write_dataset(file.root(), "extra", {extra.size()}, extra.data());
+  }
+  h5::File file = h5::File::open_read_only(path);
+  const std::vector<double> all = file.root().open_dataset("d").read_doubles();
+  bool chunks_intact = true;
+  for (hsize_t c = 0; c < n_chunks; ++c)
+    for (hsize_t e = 0; e < chunk; ++e) {
+      const double expected = c < 8 ? value(c, e, 1) : c == 12 || c == 16 ? value(c, e, 3) : c < 16 ? value(c, e, 2) : 0.0;
+      chunks_intact &= all[c * chunk + e] == expected;
+    }
+  CHECK(chunks_intact);
+  const std::vector<double> extra = file.root().open_dataset("extra").read_doubles();
+  CHECK(extra.front() == -1.0);
+  CHECK(extra.back() == -4096.0);
 }
