@@ -14,29 +14,16 @@ import csv
 import importlib.util
 import json
 import os
-import subprocess
 import sys
 import tempfile
 
-failures = []
-passed = 0
-
-
-def check(ok, what):
-    global passed
-    if ok:
-        passed += 1
-    else:
-        failures.append(what)
-        print("FAIL:", what)
-
-
-def run(args):
-    return subprocess.run(args, capture_output=True, text=True)
+sys.path.insert(0, os.path.dirname(__file__))
+import harness  # noqa: E402
+from harness import check, run  # noqa: E402
 
 
 def main():
-    binary = sys.argv[1]
+    binary, _ = harness.arguments()
     with tempfile.TemporaryDirectory() as tmp:
         scene = os.path.join(tmp, "rough.json")
         # A small, rough, cheap scene: second order converges fast at s = 1.
@@ -98,8 +85,7 @@ def main():
             check(False, f"plan --json parses: {p.stdout[:200]}")
         p = run([binary, "plan", scene])
         check(p.returncode == 0 and "second_order" in p.stdout and "bound" in p.stdout, "plan table")
-    print(f"{passed} passed, {len(failures)} failed")
-    return 1 if failures else 0
+    return harness.summary()
 
 
 if __name__ == "__main__":

@@ -4,7 +4,6 @@ file passes, and each defect introduced into it is reported.
 
 Usage (ctest): test_check_layout.py ROADBRDF_BINARY SOURCE_DIR   (the binary is not used)
 """
-import json
 import math
 import os
 import sys
@@ -16,9 +15,11 @@ import numpy as np
 # This file is SOURCE_DIR/tests/python/test_check_layout.py (also when imported by other tests).
 SOURCE_DIR = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 sys.path.insert(0, os.path.join(SOURCE_DIR, "tests", "python"))
+import harness  # noqa: E402
 from check_layout import check_layout, main as checker_main  # noqa: E402
+from harness import check  # noqa: E402
 
-LAYOUT = json.load(open(os.path.join(SOURCE_DIR, "schemas", "output-layout.json")))
+LAYOUT = harness.load_layout(SOURCE_DIR)
 TAN_GAMMA = [0, 0.25, 0.5, 0.75, 1, 1.25, 1.5, 1.75, 2] + [2.5 + 0.5 * k for k in range(20)]
 BETA = [0, 2, 5, 10, 15, 20, 25, 30, 35, 40, 45, 60, 75, 90, 105, 120, 135, 150, 165, 180]
 
@@ -92,27 +93,17 @@ DEFECTS = [
 
 
 def main():
-    passed = failed = 0
-
-    def expect(condition, what):
-        nonlocal passed, failed
-        if condition:
-            passed += 1
-        else:
-            failed += 1
-            print("FAIL:", what)
-
     with tempfile.TemporaryDirectory() as tmp:
         good = os.path.join(tmp, "good.h5")
         write_good(good)
         v = check_layout(good, LAYOUT)
-        expect(v == [], "h5py-written conforming file: %s" % v)
+        check(v == [], "h5py-written conforming file: %s" % v)
         no_brdf = os.path.join(tmp, "no-brdf.h5")
         write_good(no_brdf, with_brdf=False)
         v = check_layout(no_brdf, LAYOUT)
-        expect(v == [], "conforming file without /brdf: %s" % v)
-        expect(checker_main(["check_layout.py", good, os.path.join(SOURCE_DIR, "schemas", "output-layout.json")]) == 0,
-               "command line exit status 0 on a good file")
+        check(v == [], "conforming file without /brdf: %s" % v)
+        check(checker_main(["check_layout.py", good, os.path.join(SOURCE_DIR, "schemas", "output-layout.json")]) == 0,
+              "command line exit status 0 on a good file")
 
         for name, mutate, expected in DEFECTS:
             path = os.path.join(tmp, "bad.h5")
@@ -122,14 +113,13 @@ def main():
             v = check_layout(path, LAYOUT)
             if "flat index 1 * 580" in expected:
                 expected = expected.replace("1 * 580 + 2 * 20 + 3", str(1 * 580 + 2 * 20 + 3))
-            expect(any(expected in line for line in v), "%s: expected %r in %s" % (name, expected, v))
-            expect(0 < len(v) <= 4, "%s: only its own consequences reported: %s" % (name, v))
+            check(any(expected in line for line in v), "%s: expected %r in %s" % (name, expected, v))
+            check(0 < len(v) <= 4, "%s: only its own consequences reported: %s" % (name, v))
 
         v = check_layout(os.path.join(tmp, "absent.h5"), LAYOUT)
-        expect(len(v) == 1 and "cannot open" in v[0], "missing file: %s" % v)
+        check(len(v) == 1 and "cannot open" in v[0], "missing file: %s" % v)
 
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return harness.summary()
 
 
 if __name__ == "__main__":

@@ -11,28 +11,15 @@ Usage (ctest): test_fit_cli.py ROADBRDF_BINARY SOURCE_DIR
 import json
 import math
 import os
-import subprocess
 import sys
 import tempfile
 
 import h5py
 import numpy as np
 
-failures = []
-passed = 0
-
-
-def check(ok, what):
-    global passed
-    if ok:
-        passed += 1
-    else:
-        failures.append(what)
-        print("FAIL:", what)
-
-
-def run(args):
-    return subprocess.run(args, capture_output=True, text=True)
+sys.path.insert(0, os.path.dirname(__file__))
+import harness  # noqa: E402
+from harness import check, run  # noqa: E402
 
 
 def read_csv(path):
@@ -41,7 +28,7 @@ def read_csv(path):
 
 
 def main():
-    binary, source = sys.argv[1], sys.argv[2]
+    binary, source = harness.arguments()
     shared = os.path.normpath(os.path.join(source, "..", "shared", "data", "rtables"))
     with tempfile.TemporaryDirectory() as tmp:
         truth = {"n": 1.6, "s": 2.2, "alpha_sc": 0.5 * 2.2 ** 2 / 4, "alpha_v": 0.22}
@@ -94,8 +81,7 @@ def main():
         check(p.returncode == 2 and "no r-table at observation angle 3 deg" in p.stderr, f"angle: {p.stderr}")
         p = run([binary, "fit", os.path.join(shared, "R1.csv"), "--model", "nope"])
         check(p.returncode == 2 and "available: gaussian" in p.stderr, f"model: {p.stderr}")
-    print(f"{passed} passed, {len(failures)} failed")
-    return 1 if failures else 0
+    return harness.summary()
 
 
 if __name__ == "__main__":

@@ -18,21 +18,13 @@ import subprocess
 import sys
 import tempfile
 
-passed = 0
-failed = 0
-skipped = 0
+sys.path.insert(0, os.path.dirname(__file__))
+import harness  # noqa: E402
+from harness import check  # noqa: E402
 
+harness.FAIL_PREFIX = "FAILED:"
 
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAILED:", what)
-
-
-binary = os.path.abspath(sys.argv[1])
+binary = os.path.abspath(harness.arguments()[0])
 work = tempfile.mkdtemp(prefix="roadbrdf-output-errors-")
 os.chmod(work, 0o755)
 
@@ -51,8 +43,7 @@ COMMANDS = {
 
 def run(name, out, preexec=None):
     cmd = [a.replace("{out}", out) for a in COMMANDS[name]]
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=preexec,
-                       cwd=work)
+    p = harness.run(cmd, preexec_fn=preexec, cwd=work)
     return p.returncode, p.stderr
 
 
@@ -104,8 +95,7 @@ if os.geteuid() != 0 or nobody_can_run():
         status, err = run(name, out, as_nobody if os.geteuid() == 0 else None)
         check_clean_failure(f"{name} into an unwritable directory", status, err, out, 2)
 else:
-    skipped += 1
-    print("skipped: an unwritable directory (root, and user nobody cannot run the binary from here)")
+    harness.skip("an unwritable directory (root, and user nobody cannot run the binary from here)")
 
 # (b) a directory that does not exist.
 for name in COMMANDS:
@@ -145,9 +135,7 @@ if mounted:
     finally:
         subprocess.run(["umount", mnt])
 else:
-    skipped += 1
-    print("skipped: a 64 KiB tmpfs (needs root and a mount permission; RLIMIT_FSIZE covers the full disk)")
+    harness.skip("a 64 KiB tmpfs (needs root and a mount permission; RLIMIT_FSIZE covers the full disk)")
 
 shutil.rmtree(work, ignore_errors=True)
-print(f"{passed} passed, {failed} failed, {skipped} skipped")
-sys.exit(1 if failed else 0)
+sys.exit(harness.summary(skippable=True))

@@ -7,7 +7,6 @@ usage: test_output_file.py ROADBRDF_BINARY SOURCE_DIR
 import json
 import math
 import os
-import subprocess
 import sys
 import tempfile
 
@@ -16,20 +15,12 @@ import numpy as np
 
 
 sys.path.insert(0, os.path.dirname(__file__))
+import harness  # noqa: E402
 from check_layout import check_layout  # noqa: E402
+from harness import check  # noqa: E402
 from scipy_free_erfc import erfc  # noqa: E402
 
-passed = 0
-failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAILED:", what)
+harness.FAIL_PREFIX = "FAILED:"
 
 
 def fresnel(c, n):
@@ -76,8 +67,8 @@ def q_rough(wi, wo, n, s, alpha_sc):
 
 
 def main():
-    binary, source = sys.argv[1], sys.argv[2]
-    layout = json.load(open(os.path.join(source, "schemas", "output-layout.json")))
+    binary, source = harness.arguments()
+    layout = harness.load_layout(source)
     with tempfile.TemporaryDirectory() as tmp:
         scene = {"surface": {"n": 1.6, "s": 0.9, "alpha_v": 0.3},
                  "outputs": {"rtable": {"observation_angles_deg": [1.0, 5.0]},
@@ -85,8 +76,8 @@ def main():
         scene_path = os.path.join(tmp, "scene.json")
         json.dump(scene, open(scene_path, "w"))
         out = os.path.join(tmp, "out.h5")
-        subprocess.run([binary, "grid", scene_path, "-o", out, "--quiet"], check=True, capture_output=True)
-        dump = subprocess.run(["h5dump", "-H", out], capture_output=True, text=True)
+        harness.run([binary, "grid", scene_path, "-o", out, "--quiet"], check=True)
+        dump = harness.run(["h5dump", "-H", out])
         check(dump.returncode == 0 and "/rtable" in dump.stdout or "rtable" in dump.stdout, "h5dump reads the file")
         violations = check_layout(out, layout)
         check(violations == [], "layout: %s" % violations)
@@ -149,8 +140,7 @@ def main():
             prov = f["/provenance"].attrs
             check(json.loads(prov["scene_json"])["surface"]["s"] == 0.9, "scene in provenance")
             check(prov["git_commit"] != "", "git commit in provenance")
-    print("%d passed, %d failed" % (passed, failed))
-    return 0 if failed == 0 else 1
+    return harness.summary()
 
 
 if __name__ == "__main__":

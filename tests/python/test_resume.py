@@ -21,21 +21,15 @@ import time
 import h5py
 import numpy as np
 
-binary, source = sys.argv[1], sys.argv[2]
-passed = failed = 0
+sys.path.insert(0, os.path.dirname(__file__))
+import harness  # noqa: E402
+from harness import check  # noqa: E402
+
+binary, source = harness.arguments()
 
 # Attributes that record when and how fast a run went, not what it computed (docs/checkpoints.md).
 TIMING_ATTRIBUTES = {("/provenance", "wall_time_s"), ("/provenance", "created_utc"), ("/provenance", "threads"),
                      ("/rtable/terms/second_order", "seconds"), ("/rtable/terms/second_order", "summary_json")}
-
-
-def check(condition, what):
-    global passed, failed
-    if condition:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL:", what)
 
 
 def as_bytes(v):
@@ -80,7 +74,7 @@ def same_results(path, reference, what):
 
 
 def run(args, timeout=120):
-    return subprocess.run([binary] + args, capture_output=True, text=True, timeout=timeout)
+    return harness.run([binary] + args, timeout=timeout)
 
 
 def recorded_units(partial):
@@ -233,5 +227,4 @@ with tempfile.TemporaryDirectory() as tmp:
     r = run(["grid", gp, "--quiet", "--threads", "2", "-o", os.path.join(tmp, "fresh.h5"), "--resume"])
     check(r.returncode == 0, "--resume without a checkpoint simply runs")
 
-print("%d passed, %d failed" % (passed, failed))
-sys.exit(1 if failed else 0)
+sys.exit(harness.summary())

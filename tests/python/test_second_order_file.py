@@ -9,28 +9,18 @@ the datasets; the layout checker accepts the file.
 """
 import json
 import os
-import subprocess
 import sys
 import tempfile
 
 import h5py
 import numpy as np
 
-binary, source = sys.argv[1], sys.argv[2]
-sys.path.insert(0, os.path.join(source, "tests", "python"))
+sys.path.insert(0, os.path.dirname(__file__))
+import harness  # noqa: E402
 from check_layout import check_layout  # noqa: E402
+from harness import check, run  # noqa: E402
 
-passed = failed = 0
-
-
-def check(condition, what):
-    global passed, failed
-    if condition:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL:", what)
-
+binary, source = harness.arguments()
 
 with tempfile.TemporaryDirectory() as tmp:
     scene = {"surface": {"n": 1.6, "s": 0.8, "alpha_v": 0.3},
@@ -38,10 +28,10 @@ with tempfile.TemporaryDirectory() as tmp:
     sp = os.path.join(tmp, "scene.json")
     json.dump(scene, open(sp, "w"))
     with_so, without = os.path.join(tmp, "so.h5"), os.path.join(tmp, "first.h5")
-    subprocess.run([binary, "rtable", sp, "--quiet", "--threads", "2", "-o", with_so], check=True, capture_output=True)
+    run([binary, "rtable", sp, "--quiet", "--threads", "2", "-o", with_so], check=True)
     del scene["accuracy"]
     json.dump(scene, open(sp, "w"))
-    subprocess.run([binary, "rtable", sp, "--quiet", "--threads", "2", "-o", without], check=True, capture_output=True)
+    run([binary, "rtable", sp, "--quiet", "--threads", "2", "-o", without], check=True)
     with h5py.File(with_so, "r") as f, h5py.File(without, "r") as g:
         r, rough, vol = f["rtable/r"][()], f["rtable/terms/rough"][()], f["rtable/terms/volume"][()]
         so, se = f["rtable/terms/second_order"][()], f["rtable/terms/second_order_stderr"][()]
@@ -60,9 +50,8 @@ with tempfile.TemporaryDirectory() as tmp:
         dv = (vol - g["rtable/terms/volume"][()]) / g["rtable/terms/volume"][()]
         check(np.all(dv <= 0) and np.all(dv > -0.01), "volume lowered by less than 1 % (rho_surf + order-2 albedo)")
         check(json.loads(f["provenance"].attrs["effects"]).count("second_order") == 1, "effects list second_order")
-    layout = json.load(open(os.path.join(source, "schemas", "output-layout.json")))
+    layout = harness.load_layout(source)
     check(check_layout(with_so, layout) == [], "layout accepts the file with second order")
     check(check_layout(without, layout) == [], "layout accepts the file without")
 
-print("%d passed, %d failed" % (passed, failed))
-sys.exit(1 if failed else 0)
+sys.exit(harness.summary())

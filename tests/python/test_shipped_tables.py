@@ -18,21 +18,13 @@ import tempfile
 import h5py
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(__file__))
+import harness  # noqa: E402
+from harness import check  # noqa: E402
+
 # Attributes that say when/how a file was made, not what it contains.
 VOLATILE = {"created_utc", "git_commit", "tool_version", "wall_time_s", "threads", "scene_json", "source"}
 RTOL = 1e-9
-
-failures = []
-passed = 0
-
-
-def check(ok, what):
-    global passed
-    if ok:
-        passed += 1
-    else:
-        failures.append(what)
-        print("FAIL:", what)
 
 
 def compare_attrs(a, b, where):
@@ -76,7 +68,7 @@ def compare_h5(pa, pb):
 
 
 def main():
-    binary, source = sys.argv[1], sys.argv[2]
+    binary, source = harness.arguments()
     shipped = os.path.join(source, "tables")
     full = os.environ.get("ROADBRDF_FULL_TABLE_TEST") == "1"
     env = dict(os.environ)
@@ -102,8 +94,7 @@ def main():
             else:
                 with open(a, "rb") as fa, open(b, "rb") as fb:
                     check(fa.read() == fb.read(), f"{name}: text differs from a fresh regeneration")
-    print(f"{passed} passed, {len(failures)} failed")
-    return 1 if failures else 0
+    return harness.summary()
 
 
 if __name__ == "__main__":

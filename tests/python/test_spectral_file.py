@@ -7,7 +7,6 @@ usage: test_spectral_file.py ROADBRDF_BINARY SOURCE_DIR
 """
 import json
 import os
-import subprocess
 import sys
 import tempfile
 
@@ -15,23 +14,14 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
+import harness  # noqa: E402
 from check_layout import check_layout  # noqa: E402
+from harness import check  # noqa: E402
 
-passed = 0
-failed = 0
+harness.FAIL_PREFIX = "FAILED:"
 
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAILED:", what)
-
-
-binary, source = sys.argv[1], sys.argv[2]
-layout = json.load(open(os.path.join(source, "schemas", "output-layout.json")))
+binary, source = harness.arguments()
+layout = harness.load_layout(source)
 v_table = np.loadtxt(os.path.join(source, "data", "cie", "photopic_v_lambda_5nm.csv"), delimiter=",", skiprows=1)
 v_l, v_v = v_table[:, 0], v_table[:, 1]
 
@@ -55,7 +45,7 @@ def hat_weights(x):
 
 
 def run(args):
-    r = subprocess.run([binary] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    r = harness.run([binary] + args)
     if r.returncode != 0:
         print(r.stdout, r.stderr)
     return r.returncode
@@ -157,8 +147,7 @@ with tempfile.TemporaryDirectory() as tmp:
 
     # 2b. BRDF grids are refused for a spectral n or k, with a message naming the cause (exit 2: bad input).
     for extra in ([], ["--4d"]):
-        r = subprocess.run([binary, "grid", path, "-o", os.path.join(tmp, "refused.h5")] + extra,
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        r = harness.run([binary, "grid", path, "-o", os.path.join(tmp, "refused.h5")] + extra)
         check(r.returncode == 2 and "spectral surface.n" in r.stderr, "grid %s refused: %d %s" % (extra, r.returncode, r.stderr))
         check(not os.path.exists(os.path.join(tmp, "refused.h5")), "no file left by the refused grid")
 
@@ -177,5 +166,4 @@ with tempfile.TemporaryDirectory() as tmp:
             check(not any("spectral" in n for n in names), "%s: no spectral group (%s)" % (cmd, names))
             check("spectral" not in effects(f), "%s: effects %s without 'spectral'" % (cmd, effects(f)))
 
-print("%d passed, %d failed" % (passed, failed))
-sys.exit(1 if failed else 0)
+sys.exit(harness.summary())
