@@ -55,6 +55,30 @@ def effects(f):
     return json.loads(f["provenance"].attrs["effects"])
 
 
+def check_volume_decomposition(f, grid, lam, alpha, label):
+    """/GRID/spectral of a spectral alpha_v (GRID "brdf" or "brdf4d"): the wavelength axis is the alpha_v
+    spectrum's, volume_scale = alpha_v / alpha_v,eff, the file's weights are the hat weights, and q(lambda) from
+    the stored decomposition, weighted photometrically with weights computed here, gives /GRID/q back. `label`
+    starts each message. Returns (q, the volume term, q(lambda), alpha_v,eff) for the grid's own checks."""
+    g = f[grid + "/spectral"]
+    check(np.array_equal(g["wavelength_nm"][...], lam), label + "wavelength axis = the alpha_v spectrum's")
+    eff = photometric(lambda l: np.interp(l, lam, alpha))
+    scale = g["volume_scale"][...]
+    check(np.allclose(scale, np.array(alpha) / eff, rtol=1e-14, atol=0), label + "volume_scale = alpha_v / alpha_v,eff")
+    # Weights computed here: interpolate q(lambda) to V's grid, weight by A V.
+    w_here = hat_weights(np.array(lam))
+    check(np.allclose(g["weight"][...], w_here, rtol=1e-12, atol=1e-15),
+          label + "the file's weights are the hat weights")
+    q = f[grid + "/q"][...].astype(np.float64)
+    vol = f[grid + "/terms/volume"][...].astype(np.float64)
+    # q(lambda) per wavelength from the stored decomposition; weighted photometrically it must give q.
+    q_lam = q[None] + (scale.reshape((-1,) + (1,) * q.ndim) - 1.0) * vol[None]
+    q_phot = np.tensordot(w_here, q_lam, axes=1)
+    err = np.max(np.abs(q_phot - q) / np.maximum(np.abs(q), 1e-300))
+    check(err <= 1e-12, label + "V-weighted spectral q reproduces /%s/q (max rel err %g)" % (grid, err))
+    return q, vol, q_lam, eff
+
+
 with tempfile.TemporaryDirectory() as tmp:
     # 1. alpha_v(lambda) with a 3D grid: q(lambda) stored as one volume scale per wavelength.
     lam = [400.0, 470.0, 560.0, 650.0, 720.0]
@@ -68,25 +92,11 @@ with tempfile.TemporaryDirectory() as tmp:
     check(run(["grid", path, "-o", out, "--quiet"]) == 0, "grid with spectral alpha_v runs")
     with h5py.File(out, "r") as f:
         check(check_layout(out, layout) == [], "layout of the alpha_v spectral file: %s" % check_layout(out, layout))
+        q, vol, q_lam, eff = check_volume_decomposition(f, "brdf", lam, alpha, "")
         g = f["brdf/spectral"]
-        check(np.array_equal(g["wavelength_nm"][...], lam), "wavelength axis = the alpha_v spectrum's")
         check(h5py.h5ds.is_scale(g["wavelength_nm"].id), "wavelength_nm is a dimension scale")
         check(g["volume_scale"].dims[0][0].name == "/brdf/spectral/wavelength_nm", "volume_scale's scale attached")
-        eff = photometric(lambda l: np.interp(l, lam, alpha))
         check(abs(f["surface"].attrs["alpha_v"] - eff) <= 1e-13 * eff, "alpha_v,eff = sum alpha S V / sum S V")
-        q = f["brdf/q"][...]
-        vol = f["brdf/terms/volume"][...]
-        scale = g["volume_scale"][...]
-        check(np.allclose(scale, np.array(alpha) / eff, rtol=1e-14, atol=0), "volume_scale = alpha_v / alpha_v,eff")
-        # q(lambda) per wavelength from the stored decomposition; weighted photometrically it must give q.
-        q_lam = q[None] + (scale[:, None, None, None] - 1.0) * vol[None]
-        # (a) with weights computed here (interpolate q(lambda) to V's grid, weight by A V)
-        w_here = hat_weights(np.array(lam))
-        q_phot = np.tensordot(w_here, q_lam, axes=1)
-        err = np.max(np.abs(q_phot - q) / np.maximum(np.abs(q), 1e-300))
-        check(err <= 1e-12, "V-weighted spectral q reproduces /brdf/q (max rel err %g)" % err)
-        # (b) with the file's weights
-        check(np.allclose(g["weight"][...], w_here, rtol=1e-12, atol=1e-15), "the file's weights are the hat weights")
         # The volume term per wavelength is alpha_v(lambda) times one angular function: independent of the writer.
         vol_unit = vol / eff
         check(np.allclose(q_lam[2] - (q - vol), alpha[2] * vol_unit, rtol=1e-12, atol=1e-300), "q_volume(560 nm)")
@@ -108,19 +118,8 @@ with tempfile.TemporaryDirectory() as tmp:
     with h5py.File(out, "r") as f:
         check(check_layout(out, layout) == [], "layout of the 4D spectral file: %s" % check_layout(out, layout))
         check("brdf/spectral" not in f and "brdf4d/spectral" in f, "the 4D grid's spectral group is /brdf4d/spectral")
-        g = f["brdf4d/spectral"]
-        check(np.array_equal(g["wavelength_nm"][...], lam), "4D: wavelength axis = the alpha_v spectrum's")
-        eff = photometric(lambda l: np.interp(l, lam, alpha))
-        scale = g["volume_scale"][...]
-        check(np.allclose(scale, np.array(alpha) / eff, rtol=1e-14, atol=0), "4D: volume_scale = alpha_v / alpha_v,eff")
-        check(np.allclose(g["weight"][...], hat_weights(np.array(lam)), rtol=1e-12, atol=1e-15), "4D: hat weights")
-        q = f["brdf4d/q"][...].astype(np.float64)
-        vol = f["brdf4d/terms/volume"][...].astype(np.float64)
-        q_lam = q[None] + (scale[:, None, None, None, None] - 1.0) * vol[None]
-        q_phot = np.tensordot(g["weight"][...], q_lam, axes=1)
-        err = np.max(np.abs(q_phot - q) / np.maximum(np.abs(q), 1e-300))
-        check(err <= 1e-12, "4D: V-weighted spectral q reproduces /brdf4d/q (max rel err %g)" % err)
-        check("/brdf4d/" in g.attrs["reconstruction"], "4D: the reconstruction names /brdf4d")
+        check_volume_decomposition(f, "brdf4d", lam, alpha, "4D: ")
+        check("/brdf4d/" in f["brdf4d/spectral"].attrs["reconstruction"], "4D: the reconstruction names /brdf4d")
 
     # 2. n(lambda), k(lambda): r per evaluated wavelength; the weights are those of the evaluated grid.
     scene = {"surface": {"n": {"wavelength_nm": [380, 500, 650, 780], "value": [1.0, 1.1, 1.3, 1.5]},
