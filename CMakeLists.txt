@@ -171,7 +171,11 @@ if(HEIGHTFIELD_SOURCES AND FFTW3_FOUND)
   add_library(rb_heightfield STATIC ${HEIGHTFIELD_SOURCES})
   target_link_libraries(rb_heightfield PUBLIC rb_model PkgConfig::FFTW3 OpenMP::OpenMP_CXX)
   if(EXISTS ${CMAKE_SOURCE_DIR}/src/heightfield/main.cpp)
-    add_executable(heightfield-trace src/heightfield/main.cpp)
+    # No test runs the tracer itself (tests/heightfield checks its library): the sanitizer build leaves it out.
+    if(ROADBRDF_SANITIZE)
+      set(_tracer_exclude EXCLUDE_FROM_ALL)
+    endif()
+    add_executable(heightfield-trace ${_tracer_exclude} src/heightfield/main.cpp)
     target_link_libraries(heightfield-trace PRIVATE rb_heightfield rb_scatter CLI11::CLI11 fmt::fmt)
   endif()
   list(APPEND ROADBRDF_LIBS rb_heightfield)
@@ -181,13 +185,26 @@ endif()
 # spend their compile time in CLI11, nlohmann-json and valijson templates and none of their run time in
 # arithmetic; they are optimised less (-O1; -O0 under the sanitizers), which halves their compile time and costs
 # nothing measurable at run time. The numerical layers keep -O3.
-file(GLOB _light_sources CONFIGURE_DEPENDS src/cli/*.cpp src/io/scene*.cpp tests/io/test_*.cpp tests/cli/test_*.cpp
+file(GLOB _light_sources CONFIGURE_DEPENDS src/io/scene*.cpp tests/io/test_*.cpp tests/cli/test_*.cpp
      tests/plan/test_*.cpp tests/fit/test_*.cpp)
+set(_light_level "")
 if(ROADBRDF_SANITIZE)
-  set_source_files_properties(${_light_sources} PROPERTIES COMPILE_OPTIONS "-O0")
+  set(_light_level "-O0")
 elseif(CMAKE_BUILD_TYPE STREQUAL "Release")
-  set_source_files_properties(${_light_sources} PROPERTIES COMPILE_OPTIONS "-O1")
+  set(_light_level "-O1")
 endif()
+if(_light_level)
+  set_source_files_properties(${_light_sources} PROPERTIES COMPILE_OPTIONS "${_light_level}")
+  # The command line as whole targets (its unity batches below take the flags of their target).
+  foreach(t rb_cli_objects roadbrdf roadbrdf-fit)
+    if(TARGET ${t})
+      target_compile_options(${t} PRIVATE ${_light_level})
+    endif()
+  endforeach()
+endif()
+# CLI11 is header-only in Debian, and every file that registers options compiles its App and Option code again
+# (~8 s each at -O1); the command line's files are therefore compiled in a few unity batches instead of one by one.
+set_target_properties(rb_cli_objects PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
 
 # Tests: every tests/**/test_*.cpp is its own executable and its own ctest entry.
 enable_testing()

@@ -81,7 +81,7 @@ with tempfile.TemporaryDirectory() as tmp:
         add("dense grid, micro-benchmark (>= 1 s per repetition), 2 threads", "cells/s", per[2], ">= 1e8 cells/s", "")
         add("  speed-up 2 threads / 1 thread (repetitions paired in order)", "x",
             [b / a for a, b in zip(per[1], per[2])], ">= 1.9x", "")
-    add("  HDF5 write of q, rough, volume (deflate 1 + shuffle, 3 x 47 MB)", "s", writes, "", "")
+    add("  HDF5 write of q, rough, volume (shuffle + deflate chunks encoded on 2 threads, 3 x 47 MB)", "s", writes, "", "")
     output_mib = 3 * 180 * 180 * 181 * 8 / 2 ** 20
     add("  peak RSS of the grid run / size of its output arrays (%.0f MiB)" % output_mib, "", [r / output_mib for r in rss],
         "<= 1.5", "")

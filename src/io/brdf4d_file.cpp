@@ -9,92 +9,12 @@
 #include <vector>
 
 #include <omp.h>
-#include <zlib.h>
 
 #include "io/chunk_codec.h"
 
 namespace rb {
 
 namespace {
-
-// One compressed chunk as HDF5's pipeline would store it: filter_mask bit 1 is set when deflate did not shrink the
-// shuffled bytes (the deflate filter is optional, so HDF5 itself would then store them undeflated).
-struct Chunk {
-  std::vector<unsigned char> bytes;
-  std::uint32_t filter_mask = 0;
-};
-
-// One zlib stream per thread, reset for every chunk: a fresh deflateInit2 per chunk allocates and frees ~400 kB,
-// which glibc serves with mmap/munmap, so that system time (page faults) exceeded the compression itself.
-struct Deflater {
-  z_stream z{};
-  bool ready = false;
-  int level = -1;
-  z_stream* start(int lvl) {
-    if (ready && lvl == level) return deflateReset(&z) == Z_OK ? &z : nullptr;
-    if (ready) deflateEnd(&z);
-    z = z_stream{};
-    ready = deflateInit2(&z, lvl, Z_DEFLATED, 15, 8, Z_DEFAULT_STRATEGY) == Z_OK;
-    level = lvl;
-    return ready ? &z : nullptr;
-  }
-  Deflater() = default;
-  Deflater(const Deflater&) = delete;
-  Deflater& operator=(const Deflater&) = delete;
-  ~Deflater() {
-    if (ready) deflateEnd(&z);
-  }
-};
-
-// float32 conversion, shuffle and deflate of one chunk; false if a value is not finite (or beyond float's range).
-bool encode(const double* data, std::size_t n, int level, Deflater& deflater, std::vector<float>& narrow,
-            std::vector<unsigned char>& scratch, Chunk& out) {
-  const std::size_t raw = n * sizeof(float);
-  if (level <= 0) {  // chunked, unfiltered storage: the floats as they are (no shuffle)
-    narrow.resize(n);
-    bool finite = true;
-    for (std::size_t e = 0; e < n; ++e) {
-      narrow[e] = static_cast<float>(data[e]);
-      finite &= std::isfinite(narrow[e]);
-    }
-    out.bytes.resize(raw);
-    std::memcpy(out.bytes.data(), narrow.data(), raw);
-    out.filter_mask = 0;
-    return finite;
-  }
-  scratch.resize(raw);
-  const bool finite = narrow_and_shuffle4(data, n, scratch.data());
-  bool ok = true;
-  if (level == 1) {
-    // Level 1 ("fast"): of the four byte planes of the shuffled floats only the last (sign, exponent and the top
-    // mantissa bit) compresses well; the three mantissa planes are close to random (0.92-0.98 with zlib) and
-    // are stored, unless more than a quarter of their bytes are zero (a term that vanishes, e.g. the volume
-    // term with alpha_v = 0). io/chunk_codec.h writes that zlib stream directly.
-    const bool rle[4] = {plane_is_compressible(scratch.data(), n), plane_is_compressible(scratch.data() + n, n),
-                         plane_is_compressible(scratch.data() + 2 * n, n), true};
-    zlib_planes(scratch.data(), n, 4, rle, out.bytes);
-  } else {
-    // Levels 2-9: zlib's default strategy on everything at that level.
-    z_stream* zp = deflater.start(level);
-    ok = zp != nullptr;
-    out.bytes.resize(raw + raw / 8 + 1024);  // >= deflateBound
-    if (ok) {
-      zp->next_out = out.bytes.data();
-      zp->avail_out = static_cast<uInt>(out.bytes.size());
-      zp->next_in = scratch.data();
-      zp->avail_in = static_cast<uInt>(raw);
-      ok = deflate(zp, Z_FINISH) == Z_STREAM_END;
-      if (ok) out.bytes.resize(zp->total_out);
-    }
-  }
-  if (!ok || out.bytes.size() >= raw) {
-    out.bytes.assign(scratch.begin(), scratch.end());
-    out.filter_mask = 0x2;  // filter #1 (deflate) skipped
-  } else {
-    out.filter_mask = 0;
-  }
-  return finite;
-}
 
 h5::Dataset axis(const h5::Group& g, const char* name, const std::vector<double>& v) {
   h5::Dataset d = h5::write_dataset(g, name, {v.size()}, v.data());
@@ -111,7 +31,7 @@ struct Brdf4DWriter::Impl {
   h5::Group group;
   h5::Dataset theta_i, phi_i, theta_o, phi_o;
   h5::Dataset data[3];  // q, rough, volume
-  std::vector<Chunk> chunks[2];  // 3 per lobe of a block; one set is encoded while the other is stored
+  std::vector<EncodedChunk> chunks[2];  // 3 per lobe of a block; one set is encoded while the other is stored
   std::vector<hsize_t> lobes[2];  // phi_i index of each lobe of the set
   int next_set = 0;
   std::size_t raw = 0, stored = 0;
@@ -122,10 +42,8 @@ struct Brdf4DWriter::Impl {
     const std::size_t np = axes.phi_deg.size(), lobe = axes.theta_deg.size() * np, nl = lobes[set].size();
     for (std::size_t c = 0; c < 3 * nl; ++c) {
       const std::size_t k = c / nl, j = c % nl;
-      const hsize_t offset[4] = {theta_i_index, lobes[set][j], 0, 0};
-      const Chunk& ch = chunks[set][c];
-      h5::check(H5Dwrite_chunk(data[k].id(), H5P_DEFAULT, ch.filter_mask, offset, ch.bytes.size(), ch.bytes.data()),
-                "write chunk of " + data[k].path());
+      const EncodedChunk& ch = chunks[set][c];
+      data[k].write_chunk({theta_i_index, lobes[set][j], 0, 0}, ch.filter_mask, ch.bytes.data(), ch.bytes.size());
       stored += ch.bytes.size();
       raw += lobe * sizeof(float);
     }
@@ -202,19 +120,18 @@ void Brdf4DWriter::write_plane(const Plane4D& plane, std::function<void()> after
   // The set the previous plane is not using: its last user, two planes back, was waited for below.
   const int set = s.next_set;
   const std::size_t nl = plane.n_lobes;
-  std::vector<Chunk>& chunks = s.chunks[set];
+  std::vector<EncodedChunk>& chunks = s.chunks[set];
   if (chunks.size() < 3 * nl) chunks.resize(3 * nl);
   s.lobes[set].assign(plane.lobes, plane.lobes + nl);
   bool finite = true;
 #pragma omp parallel num_threads(nthreads) reduction(&& : finite)
   {
-    std::vector<unsigned char> scratch;
-    std::vector<float> narrow;
-    Deflater deflater;
+    ChunkEncoder encoder;
 #pragma omp for schedule(dynamic, 1)
     for (long c = 0; c < static_cast<long>(3 * nl); ++c) {
       const std::size_t k = static_cast<std::size_t>(c) / nl, j = static_cast<std::size_t>(c) % nl;
-      finite = encode(src[k] + j * lobe, lobe, s.storage.deflate_level, deflater, narrow, scratch, chunks[c]) && finite;
+      finite = encoder.encode(src[k] + j * lobe, lobe, StoredType::float32, s.storage.deflate_level, chunks[c]) &&
+               finite;
     }
   }
   s.wait();  // the previous plane is stored: its set is free, and its failure surfaces here

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cfloat>
+#include <cmath>
 #include <cstring>
 
 #include <zlib.h>
@@ -57,10 +58,21 @@ bool narrow_and_shuffle4(const double* in, std::size_t n, unsigned char* out) {
   return finite;
 }
 
+bool shuffle8(const double* in, std::size_t n, unsigned char* out) {
+  bool finite = true;
+  for (std::size_t e = 0; e < n; ++e) {
+    finite &= std::isfinite(in[e]);
+    unsigned char b[8];
+    std::memcpy(b, in + e, 8);
+    for (int k = 0; k < 8; ++k) out[k * n + e] = b[k];
+  }
+  return finite;
+}
+
 bool plane_is_compressible(const unsigned char* plane, std::size_t n) {
-  std::size_t zeros = 0;
-  for (std::size_t e = 0; e < n; ++e) zeros += plane[e] == 0;
-  return 4 * zeros > n;
+  std::size_t repeats = 0;
+  for (std::size_t e = 1; e < n; ++e) repeats += plane[e] == plane[e - 1];
+  return 4 * repeats > n;
 }
 
 namespace {
@@ -204,6 +216,83 @@ void zlib_planes(const unsigned char* data, std::size_t plane_bytes, int planes,
   const unsigned char trailer[4] = {static_cast<unsigned char>(adler >> 24), static_cast<unsigned char>(adler >> 16),
                                     static_cast<unsigned char>(adler >> 8), static_cast<unsigned char>(adler)};
   w.bytes(trailer, 4);
+}
+
+// ---- ChunkEncoder ----------------------------------------------------------------------------------------------
+
+struct ChunkEncoder::Zlib {
+  z_stream z{};
+  bool ready = false;
+  int level = -1;
+  // The stream reset for a chunk at `lvl` (windowBits 15, memLevel 8, default strategy: what HDF5's deflate filter
+  // gets from compress2), or nullptr if zlib fails.
+  z_stream* start(int lvl) {
+    if (ready && lvl == level) return deflateReset(&z) == Z_OK ? &z : nullptr;
+    if (ready) deflateEnd(&z);
+    z = z_stream{};
+    ready = deflateInit2(&z, lvl, Z_DEFLATED, 15, 8, Z_DEFAULT_STRATEGY) == Z_OK;
+    level = lvl;
+    return ready ? &z : nullptr;
+  }
+  ~Zlib() {
+    if (ready) deflateEnd(&z);
+  }
+};
+
+ChunkEncoder::ChunkEncoder() : zlib_(std::make_unique<Zlib>()) {}
+ChunkEncoder::~ChunkEncoder() = default;
+
+bool ChunkEncoder::encode(const double* data, std::size_t n, StoredType type, int level, EncodedChunk& out) {
+  const std::size_t width = type == StoredType::float32 ? 4 : 8, raw = n * width;
+  scratch_.resize(raw);
+  if (level <= 0) {  // unfiltered: the values as they are
+    bool finite = true;
+    out.bytes.resize(raw);
+    if (type == StoredType::float32) {
+      for (std::size_t e = 0; e < n; ++e) {
+        const float f = static_cast<float>(data[e]);
+        finite &= std::isfinite(f);
+        std::memcpy(out.bytes.data() + 4 * e, &f, 4);
+      }
+    } else {
+      for (std::size_t e = 0; e < n; ++e) finite &= std::isfinite(data[e]);
+      std::memcpy(out.bytes.data(), data, raw);
+    }
+    out.filter_mask = 0;
+    return finite;
+  }
+  const bool finite = type == StoredType::float32 ? narrow_and_shuffle4(data, n, scratch_.data())
+                                                  : shuffle8(data, n, scratch_.data());
+  const int planes = static_cast<int>(width);
+  bool ok = true;
+  if (level == 1) {
+    // Only the last plane(s) hold the exponent: float32 one (sign, exponent, top mantissa bit), float64 two (sign,
+    // exponent, top mantissa nibble). The mantissa planes are close to random (0.92-0.98 with zlib) and stored,
+    // unless they repeat.
+    bool rle[8];
+    for (int k = 0; k < planes; ++k)
+      rle[k] = k >= planes - (type == StoredType::float32 ? 1 : 2) || plane_is_compressible(scratch_.data() + k * n, n);
+    zlib_planes(scratch_.data(), n, planes, rle, out.bytes);
+  } else {
+    z_stream* zp = zlib_->start(level);
+    ok = zp != nullptr;
+    out.bytes.resize(raw + raw / 8 + 1024);  // >= deflateBound
+    if (ok) {
+      zp->next_out = out.bytes.data();
+      zp->avail_out = static_cast<uInt>(out.bytes.size());
+      zp->next_in = scratch_.data();
+      zp->avail_in = static_cast<uInt>(raw);
+      ok = deflate(zp, Z_FINISH) == Z_STREAM_END;
+      if (ok) out.bytes.resize(zp->total_out);
+    }
+  }
+  if (!ok || out.bytes.size() >= raw) {
+    out.bytes.assign(scratch_.begin(), scratch_.end());
+    out.filter_mask = 0x2;  // filter #1 (deflate) skipped
+  } else {
+    out.filter_mask = 0;
+  }
+  return finite;
 }
 
 }  // namespace rb

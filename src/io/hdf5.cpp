@@ -645,6 +645,13 @@ std::vector<hsize_t> Dataset::chunk_shape() const {
   return chunk;
 }
 
+void Dataset::write_chunk(const std::vector<hsize_t>& chunk_offset, std::uint32_t filter_mask, const void* bytes,
+                          std::size_t size) const {
+  ensure_quiet();
+  if (chunk_offset.size() != shape().size()) throw Error("write chunk of " + path() + ": wrong rank");
+  check(H5Dwrite_chunk(id(), H5P_DEFAULT, filter_mask, chunk_offset.data(), size, bytes), "write chunk of " + path());
+}
+
 std::optional<Dataset::ChunkLocation> Dataset::chunk_location(const std::vector<hsize_t>& chunk_offset) const {
   ensure_quiet();
   if (chunk_offset.size() != shape().size()) throw Error("chunk offset of " + path() + ": wrong rank");

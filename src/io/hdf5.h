@@ -239,6 +239,11 @@ class Dataset : public Object {
   unsigned deflate_level() const;            // 0 if the deflate filter is absent
   bool has_shuffle() const;
 
+  // Stores one whole chunk as it is (already filtered: `filter_mask` says which filters were skipped, as
+  // H5Dwrite_chunk), at the chunk whose first element has the coordinates `chunk_offset`. A chunk written before is
+  // replaced. Error if the offset is not that of a chunk, or HDF5 fails.
+  void write_chunk(const std::vector<hsize_t>& chunk_offset, std::uint32_t filter_mask, const void* bytes,
+                   std::size_t size) const;
   // Where one chunk of a chunked dataset is stored, by the coordinates of its first element: its file address
   // and stored (filtered) size, or nothing if the chunk was never written. Error if the chunk index cannot be
   // read (e.g. a damaged file) or the dataset is not chunked.

@@ -1,5 +1,6 @@
 #include "io/result_file.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -9,6 +10,7 @@
 
 #include "grids/standard_grid.h"
 #include "io/atomic_file.h"
+#include "io/chunk_codec.h"
 #include "io/hdf5.h"
 #include "version.h"
 
@@ -180,8 +182,14 @@ void write_brdf(const h5::Group& root, const BrdfGrid& grid) {
     return d;
   };
   const h5::Dataset d_q = make3(g, "q"), d_rough = make3(terms, "rough"), d_volume = make3(terms, "volume");
-  // Stream one theta_i plane at a time: q and the volume term are expanded from their factors only here.
+  // Stream one theta_i plane at a time: q and the volume term are expanded from their factors only here. The
+  // chunks of a plane are encoded in parallel (io/chunk_codec.h, level 1: the same fast coder as the 4D grid) and
+  // stored as they are: HDF5's own deflate filter is single-threaded and took 2.9 s for the 3 x 47 MB of a 1-deg
+  // grid, a hundred times the computing.
+  const size_t rows = opt.chunk[1], chunks_per_plane = (no + rows - 1) / rows, chunk_cells = rows * np;
+  const h5::Dataset* datasets[3] = {&d_rough, &d_volume, &d_q};
   std::vector<double> plane_q(no * np), plane_v(no * np);
+  std::vector<EncodedChunk> chunks(3 * chunks_per_plane);
   for (size_t i = 0; i < ni; ++i) {
     const double* rough = grid.rough.data() + i * no * np;
     for (size_t o = 0; o < no; ++o) {
@@ -193,10 +201,30 @@ void write_brdf(const h5::Group& root, const BrdfGrid& grid) {
         plane_q[o * np + p] = r + v + (grid.second_order.empty() ? 0.0 : grid.second_order[grid.index(i, o, p)]);
       }
     }
-    const std::vector<hsize_t> offset{i, 0, 0}, count{1, no, np};
-    d_rough.write_slab(offset, count, rough);
-    d_volume.write_slab(offset, count, plane_v.data());
-    d_q.write_slab(offset, count, plane_q.data());
+    const double* planes[3] = {rough, plane_v.data(), plane_q.data()};
+    bool finite = true;
+#pragma omp parallel reduction(&& : finite)
+    {
+      ChunkEncoder encoder;
+      std::vector<double> edge;  // a chunk that reaches past theta_o's end, padded with HDF5's fill value 0
+#pragma omp for schedule(dynamic, 1)
+      for (long c = 0; c < static_cast<long>(3 * chunks_per_plane); ++c) {
+        const size_t k = static_cast<size_t>(c) / chunks_per_plane, b = static_cast<size_t>(c) % chunks_per_plane;
+        const size_t first = b * rows, n_rows = std::min(rows, no - first);
+        const double* src = planes[k] + first * np;
+        if (n_rows < rows) {
+          edge.assign(chunk_cells, 0.0);
+          std::copy(src, src + n_rows * np, edge.begin());
+          src = edge.data();
+        }
+        finite = encoder.encode(src, chunk_cells, StoredType::float64, 1, chunks[c]) && finite;
+      }
+    }
+    if (!finite) throw std::runtime_error("internal error: non-finite value in /brdf");
+    for (size_t c = 0; c < chunks.size(); ++c) {
+      const size_t k = c / chunks_per_plane, b = c % chunks_per_plane;
+      datasets[k]->write_chunk({i, b * rows, 0}, chunks[c].filter_mask, chunks[c].bytes.data(), chunks[c].bytes.size());
+    }
   }
   if (!grid.second_order.empty()) {  // optional pair (layout: present_with)
     require_finite(grid.second_order, "/brdf/terms/second_order");

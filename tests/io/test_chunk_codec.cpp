@@ -1,17 +1,21 @@
-// The 4D writer's chunk encoder (io/chunk_codec.h) against independent truth: zlib's own inflater must give back
+// The grid writers' chunk encoder (io/chunk_codec.h) against independent truth: zlib's own inflater must give back
 // the input bytes for every plane content and size (stored blocks beyond 65535 bytes, runs of every length, the
-// 9-bit literals >= 144), and the shuffle against its definition, byte k of each float in plane k.
+// 9-bit literals >= 144), the shuffles against their definition (byte k of each value in plane k), and HDF5's own
+// filter pipeline must read back every chunk the encoder makes.
 #include <doctest/doctest.h>
 #include <zlib.h>
 
 #include <cfloat>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <string>
 #include <limits>
 #include <random>
 #include <vector>
 
 #include "io/chunk_codec.h"
+#include "io/hdf5.h"
 
 using namespace rb;
 
@@ -110,11 +114,93 @@ TEST_CASE("narrow_and_shuffle4 puts byte k of float(x) in plane k and flags what
   CHECK(narrow_and_shuffle4(edge.data(), edge.size(), out.data()));
 }
 
-TEST_CASE("plane_is_compressible: more than a quarter zeros") {
-  std::vector<unsigned char> p(100, 1);
+TEST_CASE("plane_is_compressible: more than a quarter of the bytes repeat the one before") {
+  std::vector<unsigned char> p(101);
+  for (std::size_t e = 0; e < p.size(); ++e) p[e] = static_cast<unsigned char>(e);  // no repeats
   CHECK_FALSE(plane_is_compressible(p.data(), p.size()));
-  for (int k = 0; k < 25; ++k) p[k] = 0;
+  for (std::size_t e = 1; e <= 25; ++e) p[e] = p[0];  // 25 repeats: 100 < 101
   CHECK_FALSE(plane_is_compressible(p.data(), p.size()));
-  p[25] = 0;
+  p[26] = p[0];  // 26 repeats
   CHECK(plane_is_compressible(p.data(), p.size()));
+  CHECK(plane_is_compressible(std::vector<unsigned char>(50, 7).data(), 50));  // a constant plane
+  std::mt19937_64 rng(5);
+  std::vector<unsigned char> noise(8100);
+  for (unsigned char& c : noise) c = static_cast<unsigned char>(rng());
+  CHECK_FALSE(plane_is_compressible(noise.data(), noise.size()));  // random mantissa bytes: 1 in 256 repeat
+}
+
+TEST_CASE("shuffle8 puts byte k of x in plane k and flags values that are not finite") {
+  std::vector<double> x = {1.0, -2.5e-300, 3.0e300, 0.0, -0.0, 4.9e-324, 0.1};
+  std::vector<unsigned char> out(8 * x.size());
+  CHECK(shuffle8(x.data(), x.size(), out.data()));
+  for (std::size_t e = 0; e < x.size(); ++e) {
+    unsigned char b[8];
+    std::memcpy(b, &x[e], 8);
+    for (int k = 0; k < 8; ++k) REQUIRE(out[k * x.size() + e] == b[k]);
+  }
+  for (double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    x[3] = bad;
+    CHECK_FALSE(shuffle8(x.data(), x.size(), out.data()));
+  }
+}
+
+TEST_CASE("ChunkEncoder: HDF5's own shuffle + deflate pipeline reads back every chunk it encodes") {
+  // Chunks of a lobe-like term (smooth, wide dynamic range), of a term constant along the fastest axis (the volume
+  // term of the 3D grid), of a vanishing one, and of incompressible noise, as float32 and float64, stored with
+  // H5Dwrite_chunk in a dataset whose filters are shuffle + deflate, then read through HDF5's filters.
+  const hsize_t rows = 7, cols = 181, cells = rows * cols;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<std::vector<double>> chunks(4, std::vector<double>(cells));
+  for (hsize_t r = 0; r < rows; ++r)
+    for (hsize_t c = 0; c < cols; ++c) {
+      const hsize_t e = r * cols + c;
+      const double dc = static_cast<double>(c) - 90.0;
+      chunks[0][e] = 12.0 * std::exp(-0.002 * dc * dc) * (1.0 + 0.1 * static_cast<double>(r));
+      chunks[1][e] = 0.0123 / (1.0 + static_cast<double>(r));
+      chunks[2][e] = c < 120 ? 0.0 : 1e-3 * static_cast<double>(c);
+      chunks[3][e] = u(rng);
+    }
+  const std::string path = std::string(ROADBRDF_TEST_TMP) + "/chunk_encoder.h5";
+  std::filesystem::create_directories(ROADBRDF_TEST_TMP);
+  for (StoredType type : {StoredType::float32, StoredType::float64})
+    for (int level : {0, 1, 6}) {
+      CAPTURE(level);
+      CAPTURE(type == StoredType::float32);
+      {
+        h5::File file = h5::File::create(path);
+        h5::DatasetOptions opt;
+        opt.chunk = {1, rows, cols};
+        opt.deflate_level = static_cast<unsigned>(level);
+        opt.shuffle = level > 0;
+        const h5::Dataset d = h5::create_dataset(file.root(), "d", {4, rows, cols},
+                                                 type == StoredType::float32 ? "float32" : "float64", opt);
+        ChunkEncoder encoder;
+        for (hsize_t k = 0; k < 4; ++k) {
+          EncodedChunk chunk;
+          REQUIRE(encoder.encode(chunks[k].data(), cells, type, level, chunk));
+          if (level == 1 && k < 3) CHECK(chunk.bytes.size() < cells * (type == StoredType::float32 ? 4 : 8));
+          d.write_chunk({k, 0, 0}, chunk.filter_mask, chunk.bytes.data(), chunk.bytes.size());
+        }
+      }
+      h5::File file = h5::File::open_read_only(path);
+      const std::vector<double> back = file.root().open_dataset("d").read_doubles();
+      bool same = true;
+      for (hsize_t k = 0; k < 4; ++k)
+        for (hsize_t e = 0; e < cells; ++e) {
+          const double want = type == StoredType::float32 ? static_cast<double>(static_cast<float>(chunks[k][e]))
+                                                          : chunks[k][e];
+          same &= back[k * cells + e] == want;
+        }
+      CHECK(same);
+    }
+  // A value the stored type cannot hold is reported.
+  ChunkEncoder encoder;
+  EncodedChunk chunk;
+  std::vector<double> bad(cells, 1.0);
+  bad[5] = 1e39;
+  CHECK_FALSE(encoder.encode(bad.data(), cells, StoredType::float32, 1, chunk));
+  CHECK(encoder.encode(bad.data(), cells, StoredType::float64, 1, chunk));
+  bad[5] = std::numeric_limits<double>::quiet_NaN();
+  CHECK_FALSE(encoder.encode(bad.data(), cells, StoredType::float64, 0, chunk));
 }

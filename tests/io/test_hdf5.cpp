@@ -546,20 +546,19 @@ TEST_CASE("A file whose superblock lags behind its chunks (a writer killed befor
   auto write_chunk = [&](const h5::Dataset& d, hsize_t c, double batch) {
     std::vector<double> v(chunk);
     for (hsize_t e = 0; e < chunk; ++e) v[e] = value(c, e, batch);
-    const hsize_t offset[2] = {c, 0};
-    return H5Dwrite_chunk(d.id(), H5P_DEFAULT, 0, offset, chunk * sizeof(double), v.data());
+    d.write_chunk({c, 0}, 0, v.data(), chunk * sizeof(double));
   };
   {
     h5::File file = h5::File::create(path);
     const h5::Dataset d = h5::create_dataset(file.root(), "d", {n_chunks, chunk}, "float64", {.chunk = {1, chunk}});
-    for (hsize_t c = 0; c < 8; ++c) REQUIRE(write_chunk(d, c, 1) >= 0);
+    for (hsize_t c = 0; c < 8; ++c) write_chunk(d, c, 1);
   }
   const auto [eoa_first, eoa_at] = recorded_eoa(path);
   CHECK(eoa_first == fs::file_size(path));
   {
     h5::File file = h5::File::open_read_write(path);
     const h5::Dataset d = file.root().open_dataset("d");
-    for (hsize_t c = 8; c < 16; ++c) REQUIRE(write_chunk(d, c, 2) >= 0);
+    for (hsize_t c = 8; c < 16; ++c) write_chunk(d, c, 2);
     // Where the chunks are, as the index says: the second batch past the first EOA; never-written chunks absent.
     const auto second = d.chunk_location({12, 0});
     REQUIRE(second.has_value());
@@ -579,8 +578,7 @@ TEST_CASE("A file whose superblock lags behind its chunks (a writer killed befor
   {
     h5::File file = h5::File::open_read_write(as_left);
     const h5::Dataset d = file.root().open_dataset("d");
-    CHECK(write_chunk(d, 12, 3) < 0);
-    H5Eclear2(H5E_DEFAULT);
+    CHECK_THROWS_WITH_AS(write_chunk(d, 12, 3), doctest::Contains("addr overflow"), h5::Error);
   }
 
   // With the allocation moved to the physical end: the rewrite succeeds, a new object is placed past every
@@ -589,8 +587,8 @@ TEST_CASE("A file whose superblock lags behind its chunks (a writer killed befor
     h5::File file = h5::File::open_read_write(path);
     file.allocate_to_physical_end();
     const h5::Dataset d = file.root().open_dataset("d");
-    CHECK(write_chunk(d, 12, 3) >= 0);
-    CHECK(write_chunk(d, 16, 3) >= 0);
+    CHECK_NOTHROW(write_chunk(d, 12, 3));
+    CHECK_NOTHROW(write_chunk(d, 16, 3));
     std::vector<double> extra(4096);
     for (std::size_t e = 0; e < extra.size(); ++e) extra[e] = -1.0 - static_cast<double>(e);
     h5::write_dataset(file.root(), "extra", {extra.size()}, extra.data());
