@@ -9,6 +9,8 @@
 #include <cmath>
 #include <memory>
 #include <random>
+#include <tuple>
+#include <vector>
 
 #include "integrate/rho_surf.h"
 #include "model/anisotropic_gaussian_slopes.h"
@@ -53,7 +55,10 @@ double worst_cache_error(const EmbrechtsModel& m, const RhoSurfTable& table, int
 }  // namespace
 
 TEST_CASE("The anisotropic rough albedo converges: radial order 12 and 20 agree, fixed and adaptive azimuth rules too") {
-  for (auto [sx, sy, phi0] : {std::tuple{0.7, 2.0, 0.0}, std::tuple{3.0, 0.3, 35.0}, std::tuple{0.15, 1.5, 0.0}}) {
+  // Under the sanitizers (10x slower; they look for memory and undefined-behaviour errors, which the first surface
+  // exercises as well as all three) only the first surface.
+  const std::vector<std::tuple<double, double, double>> surfaces = {{0.7, 2.0, 0.0}, {3.0, 0.3, 35.0}, {0.15, 1.5, 0.0}};
+  for (auto [sx, sy, phi0] : std::vector(surfaces.begin(), surfaces.begin() + (rbtest::sanitizer_build() ? 1 : 3))) {
     const EmbrechtsModel m = anisotropic_model(sx, sy, phi0);
     for (double theta_deg : {30.0, 60.0, 85.0, 89.5}) {
       for (double phi_deg : {0.0, 22.5, 47.0, 90.0, 133.0}) {
@@ -76,7 +81,7 @@ TEST_CASE("The anisotropic rough albedo converges: radial order 12 and 20 agree,
 
 TEST_CASE("The anisotropic rho_surf cache meets its tolerance (s_x = 0.7, s_y = 2, orientation 20 deg)") {
   const EmbrechtsModel m = anisotropic_model(0.7, 2.0, 20.0);
-  const double tol = 1e-6;
+  const double tol = rbtest::sanitizer_build() ? 1e-5 : 1e-6;  // under the sanitizers: fewer panels, same checks
   const RhoSurfTable table(m, tol);
   INFO("azimuths " << table.azimuth_count() << ", evaluations " << table.evaluations() << ", azimuth error "
                    << table.azimuth_error());
@@ -103,7 +108,7 @@ TEST_CASE("The anisotropic rho_surf cache meets its tolerance for s_x / s_y = 10
 
 TEST_CASE("The anisotropic rho_surf cache meets a tighter tolerance (1e-7)") {
   const EmbrechtsModel m = anisotropic_model(0.7, 2.0, -50.0);
-  const double tol = 1e-7;
+  const double tol = rbtest::sanitizer_build() ? 1e-6 : 1e-7;  // under the sanitizers: fewer panels, same checks
   const RhoSurfTable table(m, tol);
   INFO("azimuths " << table.azimuth_count() << ", evaluations " << table.evaluations() << ", azimuth error "
                    << table.azimuth_error());

@@ -3,6 +3,8 @@
 // with it against rough_albedo with the general integrand (RoughAlbedoOptions::force_general).
 #include <doctest/doctest.h>
 
+#include "test_support.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -129,7 +131,9 @@ TEST_CASE("erfc_vectorisable agrees with std::erfc to 2e-15 relative on [0, 26]"
   // A dense grid (step 1e-5) plus the edges and points next to them; std::erfc is glibc's (< 1 ulp).
   std::vector<double> xs = {0.0, std::numeric_limits<double>::denorm_min(), 1e-300, 1e-17, 1e-8, 0.5, 1.0, 4.0,
                             std::nextafter(26.0, 0.0), 26.0};
-  for (int i = 0; i <= 2600000; ++i) xs.push_back(i * 1e-5);
+  // Under the sanitizers (which look for memory and undefined-behaviour errors, not for accuracy) a step of 1e-4.
+  const int per_unit = rbtest::sanitizer_build() ? 10000 : 100000;
+  for (int i = 0; i <= 26 * per_unit; ++i) xs.push_back(i / static_cast<double>(per_unit));
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(0.0, 26.0);
   for (int i = 0; i < 100000; ++i) xs.push_back(u(rng));
@@ -158,8 +162,9 @@ TEST_CASE("exp_short_latency and exp_vectorisable are within 2 ulp of std::exp o
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-708.0, 0.0);
   double worst = 0.0, worst_horner = 0.0;
-  for (int i = 0; i < 2000000; ++i) {
-    const double x = i % 2 ? u(rng) : -1e-6 * i;
+  const int n = rbtest::sanitizer_build() ? 200000 : 2000000;  // under the sanitizers: a tenth, same range
+  for (int i = 0; i < n; ++i) {
+    const double x = i % 2 ? u(rng) : -1e-6 * i * (2000000.0 / n);
     const double ref = std::exp(x);
     const double ulp = std::nextafter(ref, 2.0 * ref) - ref;
     worst = std::max(worst, std::abs(exp_short_latency(x) - ref) / ulp);

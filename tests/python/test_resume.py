@@ -99,11 +99,14 @@ def read_recorded_units(partial):
 
 def interrupt(args, out, sig, delay):
     """Starts the run and sends `sig` `delay` s after its checkpoint appears. Retries until the signal came while
-    the units were being computed: sooner if the run finished first, later if no unit was recorded yet (for
-    SIGKILL, which loses the last batch, that is accepted: what matters is the resume). Returns (status, stderr)."""
+    the units were being computed (for SIGKILL, which loses the last batch, any checkpoint is accepted after three
+    tries: what matters is the resume). The delay is searched by bisection between the longest one known to be too
+    early (no unit recorded yet) and the shortest one known to be too late (the run completed first): under the
+    sanitizers the set-up takes most of the run and the units only its last tenth. Returns (status, stderr)."""
     partial = out + ".partial"
     status, err = None, "the run always finished before the signal"
-    for attempt in range(6):
+    early, late = 0.0, None
+    for attempt in range(10):
         for p in (out, partial):
             if os.path.exists(p):
                 os.remove(p)
@@ -114,20 +117,25 @@ def interrupt(args, out, sig, delay):
         time.sleep(delay)
         if proc.poll() is not None:
             proc.communicate()
-            delay /= 2  # the run was faster than the delay: stop it sooner
-            continue
-        proc.send_signal(sig)
-        _, err = proc.communicate(timeout=60)
-        status = proc.returncode
-        if not os.path.exists(partial):  # the signal came after the last unit: the run completed
-            print("  signal %d after %.2f s: the run completed (status %s)" % (sig, delay, status))
-            delay *= 0.6
-            continue
-        done, total = recorded_units(partial)
-        print("  signal %d after %.2f s: %d of %d units recorded" % (sig, delay, done, total))
-        if (0 < done < total) or sig == signal.SIGKILL and attempt >= 2:
-            return status, err
-        delay *= 1.6 if done == 0 else 0.6
+            print("  signal %d after %.2f s: the run had completed" % (sig, delay))
+            late = delay if late is None else min(late, delay)
+        else:
+            proc.send_signal(sig)
+            _, err = proc.communicate(timeout=120)
+            status = proc.returncode
+            if not os.path.exists(partial):  # the signal came after the last unit: the run completed
+                print("  signal %d after %.2f s: the run completed (status %s)" % (sig, delay, status))
+                late = delay if late is None else min(late, delay)
+            else:
+                done, total = recorded_units(partial)
+                print("  signal %d after %.2f s: %d of %d units recorded" % (sig, delay, done, total))
+                if (0 < done < total) or sig == signal.SIGKILL and attempt >= 2:
+                    return status, err
+                if done == 0:
+                    early = max(early, delay)
+                else:
+                    late = delay if late is None else min(late, delay)
+        delay = 0.5 * (early + late) if late is not None else 1.6 * delay
     return status, err
 
 
