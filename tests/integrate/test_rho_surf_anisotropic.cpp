@@ -107,8 +107,11 @@ TEST_CASE("The anisotropic rho_surf cache meets its tolerance for s_x / s_y = 10
 }
 
 TEST_CASE("The anisotropic rho_surf cache meets a tighter tolerance (1e-7)") {
+  // Not under the sanitizers: it runs the code of the cases above with more panels, and took two minutes there
+  // (measured: the three cases above 13 s in all).
+  if (rbtest::sanitizer_build()) return;
   const EmbrechtsModel m = anisotropic_model(0.7, 2.0, -50.0);
-  const double tol = rbtest::sanitizer_build() ? 1e-6 : 1e-7;  // under the sanitizers: fewer panels, same checks
+  const double tol = 1e-7;
   const RhoSurfTable table(m, tol);
   INFO("azimuths " << table.azimuth_count() << ", evaluations " << table.evaluations() << ", azimuth error "
                    << table.azimuth_error());
