@@ -97,6 +97,61 @@ def read_recorded_units(partial):
         return int(sum(np.sum(d) for d in flags)), int(sum(d.size for d in flags))
 
 
+PLANES_AT = ("import h5py, sys\n"
+             "with h5py.File(sys.argv[1], 'r') as f:\n"
+             "    d = f['checkpoint/brdf4d/planes_done']\n"
+             "    print(d.id.get_offset(), d.size)\n")
+
+
+def planes_record(partial, proc):
+    """(file offset, length) of /checkpoint/brdf4d/planes_done, a contiguous uint8 dataset that the 4D job writes
+    whole at set-up and then changes in place; None if the run ended first. Read by a separate Python (with HDF5's
+    file locking off) while roadbrdf computes its r-tables, retried until the set-up is on disk."""
+    env = dict(os.environ, HDF5_USE_FILE_LOCKING="FALSE")
+    while proc.poll() is None:
+        r = subprocess.run([sys.executable, "-c", PLANES_AT, partial], capture_output=True, text=True, env=env)
+        if r.returncode == 0 and r.stdout.split()[0] != "None":
+            offset, size = r.stdout.split()
+            return int(offset), int(size)
+        time.sleep(0.02)
+    return None
+
+
+def interrupt_4d(args, out, sig):
+    """Starts a 4D grid run and sends `sig` as soon as its checkpoint records a plane (the flags are polled in the
+    file), so that the signal comes while the planes are computed whatever the speed of the machine (under the
+    sanitizers the set-up takes 90 % of the run, and another test running beside it changes its speed).
+    Returns (status, stderr)."""
+    partial = out + ".partial"
+    status, err = None, "the run always finished before the signal"
+    for attempt in range(5):
+        for p in (out, partial):
+            if os.path.exists(p):
+                os.remove(p)
+        proc = subprocess.Popen([binary] + args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        while not os.path.exists(partial) and proc.poll() is None:
+            time.sleep(0.005)
+        where = planes_record(partial, proc)
+        while where is not None and proc.poll() is None:
+            with open(partial, "rb") as f:
+                f.seek(where[0])
+                flags = f.read(where[1])
+            if 0 < sum(flags) < where[1]:
+                break
+            time.sleep(0.002)
+        if proc.poll() is not None:
+            proc.communicate()
+            print("  signal %d: the run completed first (attempt %d)" % (sig, attempt))
+            continue
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=120)
+        status = proc.returncode
+        done, total = recorded_units(partial) if os.path.exists(partial) else (0, 0)
+        print("  signal %d after the first plane: %d of %d units recorded" % (sig, done, total))
+        return status, err
+    return status, err
+
+
 def interrupt(args, out, sig, delay):
     """Starts the run and sends `sig` `delay` s after its checkpoint appears. Retries until the signal came while
     the units were being computed (for SIGKILL, which loses the last batch, any checkpoint is accepted after three
@@ -219,7 +274,7 @@ with tempfile.TemporaryDirectory() as tmp:
     print("uninterrupted 4D grid: %.1f s" % grid_seconds)
     gout = os.path.join(tmp, "gout.h5")
     gargs = ["grid", gp, "--quiet", "--threads", "2", "-o", gout]
-    status, err = interrupt(gargs, gout, signal.SIGTERM, grid_seconds * 0.7)
+    status, err = interrupt_4d(gargs, gout, signal.SIGTERM)
     check(status == 143, "4D SIGTERM: exit status 143 (got %s: %s)" % (status, err.strip()))
     check(not os.path.exists(gout) and os.path.exists(gout + ".partial"), "4D SIGTERM: no target, a checkpoint")
     done, total = recorded_units(gout + ".partial")
@@ -227,7 +282,7 @@ with tempfile.TemporaryDirectory() as tmp:
     r = run(gargs + ["--resume"])
     check(r.returncode == 0, "4D resume completes (%s)" % r.stderr.strip())
     same_results(gout, gref, "4D grid after SIGTERM")
-    status, err = interrupt(gargs, gout, signal.SIGKILL, grid_seconds * 0.7)
+    status, err = interrupt_4d(gargs, gout, signal.SIGKILL)
     check(status == -signal.SIGKILL, "4D SIGKILL: the run was killed (%s)" % status)
     r = run(gargs + ["--resume"])
     check(r.returncode == 0, "4D resume after SIGKILL completes (%s)" % r.stderr.strip())
