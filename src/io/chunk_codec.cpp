@@ -244,7 +244,6 @@ ChunkEncoder::~ChunkEncoder() = default;
 
 bool ChunkEncoder::encode(const double* data, std::size_t n, StoredType type, int level, EncodedChunk& out) {
   const std::size_t width = type == StoredType::float32 ? 4 : 8, raw = n * width;
-  scratch_.resize(raw);
   if (level <= 0) {  // unfiltered: the values as they are
     bool finite = true;
     out.bytes.resize(raw);
@@ -261,6 +260,7 @@ bool ChunkEncoder::encode(const double* data, std::size_t n, StoredType type, in
     out.filter_mask = 0;
     return finite;
   }
+  scratch_.resize(raw);
   const bool finite = type == StoredType::float32 ? narrow_and_shuffle4(data, n, scratch_.data())
                                                   : shuffle8(data, n, scratch_.data());
   const int planes = static_cast<int>(width);
