@@ -7,6 +7,7 @@
 
 #include "grids/rtable.h"
 #include "grids/second_order_field.h"
+#include "parallel/ranks.h"
 #include "plan/job.h"
 #include "scene/scene.h"
 
@@ -22,6 +23,10 @@ struct BadInput : std::runtime_error {
 
 // The process arguments as given (set by main), for subcommands that hand over to a companion executable.
 inline std::vector<std::string> g_argv;
+
+// The processes of this run (parallel/ranks.h), set by main: single_process() in the serial build or without
+// mpirun. Commands hand it down with their requests; rank 0 alone writes files and prints.
+inline const RankGroup* g_ranks = &single_process();
 
 // The scene file at `path`, or the built-in default surface when `path` is empty.
 Scene load_scene_or_default(const std::string& path);
