@@ -4,7 +4,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all build deps run test tables bench accuracy sanitize clean
+.PHONY: all build deps run test tables bench accuracy sanitize mpi test-mpi clean
 
 all: build
 
@@ -40,5 +40,17 @@ accuracy: build
 sanitize:
 	$(MAKE) test BUILD=build-sanitize CMAKE_FLAGS="-DROADBRDF_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO='-O1 -g1' -DCMAKE_C_FLAGS_RELWITHDEBINFO='-O1 -g1'"
 
+# The MPI build beside the serial one (docs/scaling.md): build-mpi/roadbrdf against OpenMPI and parallel HDF5,
+# whose packages the install script adds when asked (without the fit companion: fits run in the serial build). The
+# serial build, `make run` and `make test` need none of it.
+mpi:
+	@scripts/install-deps.sh --mpi
+	@cmake -S . -B build-mpi -DCMAKE_BUILD_TYPE=Release -DROADBRDF_MPI=ON -DCMAKE_DISABLE_FIND_PACKAGE_Ceres=ON $(CMAKE_FLAGS) > /tmp/roadbrdf-configure-mpi.$$$$.log 2>&1 || (cat /tmp/roadbrdf-configure-mpi.$$$$.log; exit 1)
+	@cmake --build build-mpi -j $(JOBS) --target roadbrdf
+
+# The MPI tests: every distributed run against the serial one, with 1, 2 and 3 ranks (tests/mpi/run.sh).
+test-mpi: mpi build
+	tests/mpi/run.sh build-mpi/roadbrdf $(BUILD)/roadbrdf
+
 clean:
-	rm -rf $(BUILD) build-sanitize build-fuzz
+	rm -rf $(BUILD) build-sanitize build-fuzz build-mpi

@@ -5,6 +5,10 @@ packages=(cmake g++ make pkg-config libhdf5-dev hdf5-tools libfmt-dev doctest-de
           libvalijson-dev libcli11-dev libceres-dev libeigen3-dev libfftw3-dev libbenchmark-dev
           python3 python3-numpy python3-h5py python3-matplotlib
           clang-14 libclang-rt-14-dev libomp-14-dev)  # clang: the fuzz targets (libFuzzer, scripts/fuzz.sh)
+# --mpi: also what the MPI build needs (make mpi): OpenMPI and the OpenMPI flavour of HDF5.
+if [ "${1:-}" = "--mpi" ]; then
+  packages+=(openmpi-bin libopenmpi-dev libhdf5-openmpi-dev)
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -16,6 +16,7 @@
 #include "io_out/checkpoint_file.h"
 #include "storage/hdf5.h"
 #include "io_in/rtable_formats.h"
+#include "parallel/ranks.h"
 #include "scene/scene.h"
 #include "version.h"
 
@@ -25,6 +26,9 @@ int main(int argc, char** argv) {
   // middle of a write; ignored, the write fails with EFBIG and is reported like a full disk (exit 1, no file
   // at the target).
   std::signal(SIGXFSZ, SIG_IGN);
+  // MPI (in the MPI build) before anything reads the arguments: mpirun may add its own.
+  static rb::RankSession session(argc, argv);
+  g_ranks = &session.group();
   g_argv.assign(argv, argv + argc);
   CLI::App app{"roadbrdf: Embrechts' road-surface reflection model, CIE r-tables and BRDF grids in HDF5"};
   app.set_version_flag("--version", std::string(rb::kToolVersion) + " (" + rb::kGitCommit + ")");
@@ -60,39 +64,54 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    fmt::print(stderr, "roadbrdf: {}\n", e.what());
+    if (g_ranks->is_root()) fmt::print(stderr, "roadbrdf: {}\n", e.what());
     return kExitBadInput;
   }
+  // Errors: every rank of a distributed run meets the same bad input (each parses the same files; what rank 0
+  // alone checks, it shares, cli/distributed.h), so rank 0 alone reports it and every rank exits 2. A failure of
+  // one rank alone (exit 1) ends the whole job, since the others would wait for it.
+  const bool root = g_ranks->is_root();
+  const auto report = [root](const std::string& line) {
+    if (root) fmt::print(stderr, "roadbrdf: {}\n", line);
+  };
   int status = kExitFailure;
   try {
     for (auto& [sub, action] : actions)
-      if (sub->parsed()) return action();
+      if (sub->parsed()) {
+        status = action();
+        break;
+      }
   } catch (const rb::Interrupted&) {
     // SIGINT / SIGTERM in a checkpointed run (cli/interrupt.h): the checkpoint is closed, tell how to go on.
-    fmt::print(stderr, "roadbrdf: interrupted; resume with: {}\n", resume_command_line());
+    report("interrupted; resume with: " + resume_command_line());
     const int sig = stop_signal();
-    return sig > 0 ? 128 + sig : kExitFailure;
+    status = sig > 0 ? 128 + sig : kExitFailure;
   } catch (const rb::CheckpointConflict& e) {
-    fmt::print(stderr, "roadbrdf: {}\n", e.what());
-    return kExitBadInput;
+    report(e.what());
+    status = kExitBadInput;
   } catch (const BadInput& e) {
-    fmt::print(stderr, "roadbrdf: {}\n", e.what());
+    report(e.what());
     status = kExitBadInput;
   } catch (const rb::SceneError& e) {
-    fmt::print(stderr, "roadbrdf: {}\n", e.what());
+    report(e.what());
     status = kExitBadInput;
   } catch (const rb::FormatError& e) {
-    fmt::print(stderr, "roadbrdf: {}\n", e.what());
+    report(e.what());
     status = kExitBadInput;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "roadbrdf: error: {}\n", e.what());
+    const std::string where = g_ranks->distributed() ? fmt::format(" (rank {})", g_ranks->rank()) : "";
+    fmt::print(stderr, "roadbrdf: error{}: {}\n", where, e.what());
+    std::fflush(stderr);
+    if (g_ranks->distributed()) rb::RankSession::abort_job(kExitFailure);
     status = kExitFailure;
   }
+  if (status == kExitOk) return status;  // the normal exit: MPI ends with the session
   // After a failure, leave without the exit handlers: when closing a file failed (disk full), libhdf5 1.10
   // keeps the half-closed file in its tables and its own atexit clean-up (H5_term_library) then crashes in
   // H5F__close_cb, turning a clean exit 1 into a segmentation fault. Everything of ours is already cleaned up
-  // (the temporary was removed while the stack unwound); only the C streams need flushing.
+  // (the temporary was removed while the stack unwound); only the C streams need flushing, and MPI ending.
   std::fflush(stdout);
   std::fflush(stderr);
+  session.end();
   std::_Exit(status);
 }

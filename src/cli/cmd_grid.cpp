@@ -38,7 +38,12 @@ void print_grid4d_summary(const Grid4DJobReport& r, const std::string& output) {
              r.n_phi, r.blocks_per_plane, r.blocks_per_plane == 1 ? "" : "s", r.rho_seconds, r.rho_evaluations,
              r.compute_seconds, r.write_seconds, r.grid_seconds, static_cast<double>(r.cells) / r.grid_seconds,
              mb / r.grid_seconds, 1e-6 * static_cast<double>(r.raw_bytes) / r.grid_seconds, mb,
-             1e-6 * static_cast<double>(r.raw_bytes), r.total_seconds, r.rtable_seconds, r.threads, output);
+             1e-6 * static_cast<double>(r.raw_bytes), r.total_seconds, r.rtable_seconds,
+             r.ranks > 1 ? fmt::format("{} ranks x {}", r.ranks, r.threads) : std::to_string(r.threads), output);
+  if (r.ranks > 1)
+    fmt::print("distributed: {} ranks, rank 0 received {:.1f} MB of encoded chunks, {:.3f} s in exchanges "
+               "(computing, waiting for the others and storing their blocks)\n",
+               r.ranks, 1e-6 * static_cast<double>(r.bytes_received), r.exchange_seconds);
   if (r.second_order)
     fmt::print("{}\n", format_field_summary(r.second_order_field, r.second_order_worst_relative_std_error));
 }
@@ -80,6 +85,8 @@ Action add_grid_command(CLI::App& app) {
   app.add_flag("--restart", opt->restart, "discard the checkpoint OUTPUT.partial of an interrupted run and start over");
   return [opt]() {
     const auto t0 = std::chrono::steady_clock::now();
+    const RankGroup& ranks = *g_ranks;
+    const bool quiet = opt->quiet || !ranks.is_root();  // rank 0 alone shows progress
     checkpoint_policy(opt->resume, opt->restart);  // both: bad input, before any work
     Scene scene = load_scene_or_default(opt->scene_path);
     if (!scene.brdf) scene.brdf = BrdfRequest{};
@@ -101,19 +108,22 @@ Action add_grid_command(CLI::App& app) {
     if (four_d) {
       // A 4D grid takes long: it is built in OUTPUT.partial plane by plane and can be resumed.
       Grid4DJobReport r;
-      write_output(opt->output,
-                   [&] { r = run_grid4d_to_file(scene, opt->output, opt->deflate, make_progress(opt->quiet), checkpoint); });
-      print_grid4d_summary(r, opt->output);
+      write_output(opt->output, [&] {
+        r = run_grid4d_to_file(scene, opt->output, opt->deflate, make_progress(quiet), checkpoint, ranks);
+      });
+      if (ranks.is_root()) print_grid4d_summary(r, opt->output);
       return kExitOk;
     }
     // Second order of the grid takes long: such a run keeps its estimates in OUTPUT.partial and can be resumed.
     JobFileReport report;
     JobResult job;
     const auto t1 = std::chrono::steady_clock::now();
-    write_output(opt->output,
-                 [&] { job = run_job_to_file(scene, opt->output, checkpoint, t0, make_progress(opt->quiet), &report); });
-    print_grid_summary(job, report, std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count(),
-                       opt->output);
+    write_output(opt->output, [&] {
+      job = run_job_to_file(scene, opt->output, checkpoint, t0, make_progress(quiet), &report, ranks);
+    });
+    if (ranks.is_root())
+      print_grid_summary(job, report, std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count(),
+                         opt->output);
     return kExitOk;
   };
 }

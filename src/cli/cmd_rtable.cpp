@@ -43,6 +43,8 @@ Action add_rtable_command(CLI::App& app) {
   app.add_flag("--restart", opt->restart, "discard the checkpoint OUTPUT.partial of an interrupted run and start over");
   return [opt]() {
     const auto t0 = std::chrono::steady_clock::now();
+    const RankGroup& ranks = *g_ranks;
+    const bool quiet = opt->quiet || !ranks.is_root();  // rank 0 alone shows progress and prints
     if ((opt->resume || opt->restart) && opt->output.empty()) throw BadInput("--resume and --restart need -o FILE");
     checkpoint_policy(opt->resume, opt->restart);  // both: bad input, before any work
     Scene scene = load_scene_or_default(opt->scene_path);
@@ -50,7 +52,7 @@ Action add_rtable_command(CLI::App& app) {
     scene.brdf.reset();  // rtable computes tables only; `grid` computes grids
     JobResult job;
     if (opt->output.empty()) {
-      job = run_job(scene, make_progress(opt->quiet));
+      job = run_job(scene, make_progress(quiet), JobCheckpoint{nullptr, nullptr, &ranks});
     } else {
       require_writable_output(opt->output);
       JobFileReport report;
@@ -59,11 +61,12 @@ Action add_rtable_command(CLI::App& app) {
         const CheckpointRequest checkpoint = job_has_checkpoint_units(scene)
                                                  ? make_checkpoint_request(opt->resume, opt->restart)
                                                  : CheckpointRequest{};
-        job = run_job_to_file(scene, opt->output, checkpoint, t0, make_progress(opt->quiet), &report);
+        job = run_job_to_file(scene, opt->output, checkpoint, t0, make_progress(quiet), &report, ranks);
       });
-      if (report.cells_resumed > 0)
+      if (report.cells_resumed > 0 && ranks.is_root())
         fmt::print(stderr, "roadbrdf: resumed {} second-order cells from the checkpoint\n", report.cells_resumed);
     }
+    if (!ranks.is_root()) return kExitOk;
     for (const RTable& t : job.rtables) {
       if (!opt->quiet) fmt::print("{}\n", format_rtable(t, opt->all_cells));
       fmt::print("{}\n", format_rtable_summary(t));

@@ -52,6 +52,8 @@ std::string resume_command_line() {
     out += shell_quote(a);
   }
   if (!has_resume) out += " --resume";
+  // A distributed run resumes with any number of ranks (docs/scaling.md).
+  if (g_ranks->distributed()) out = "mpirun -np N " + out + "   (any N)";
   return out;
 }
 

@@ -54,6 +54,8 @@ struct Plane4D {
   const double* second_order = nullptr;
   const double* second_order_stderr = nullptr;
   const double* specular_albedo = nullptr;  // per phi_i: alpha_s rho_s(theta_i) (independent of phi_i)
+  // With second order: the largest standard error of the term relative to the first-order q over the block.
+  double second_order_worst_relative_std_error = 0;
 };
 
 struct Grid4DStats {

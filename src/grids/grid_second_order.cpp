@@ -20,7 +20,7 @@ SecondOrderField grid_second_order_field(const EmbrechtsModel& model, const RhoS
     return model.rough(w_i, w_o) + (volume ? model.volume(w_i, w_o, rho_surf.at(w_i), rho_surf.at(w_o)) : 0.0);
   };
   return estimate_second_order_field(model, first_order, settings, limits, threads,
-                                     {checkpoint.store, kBrdfFieldTable, checkpoint.stop});
+                                     {checkpoint.store, kBrdfFieldTable, checkpoint.stop, checkpoint.ranks});
 }
 
 void add_brdf_second_order(BrdfGrid& g, const EmbrechtsModel& model, const RhoSurfTable& rho_surf,

@@ -16,6 +16,8 @@
 #include "model/embrechts.h"
 #include "scatter/random_walk.h"
 
+#include "parallel/ranks.h"
+
 namespace rb {
 
 // The walk's microsurface for a model: the model's slope distribution (any) and refractive index.
@@ -102,10 +104,13 @@ class SecondOrderCellStore {
 
 // The checkpoint hooks of one table: no store means nothing known and nothing kept. When `stop` is set
 // (grids/interrupt.h), no new cell starts; once the running ones are recorded the function throws Interrupted.
+// `ranks`: the processes that share the cells (parallel/ranks.h; null or one: this process alone). With several,
+// rank 0 alone has the store, and every rank ends with every cell.
 struct SecondOrderCheckpoint {
   SecondOrderCellStore* store = nullptr;
   int table = 0;
   const std::atomic<bool>* stop = nullptr;
+  const RankGroup* ranks = nullptr;
 };
 
 // The r-table of compute_rtable with the second-order term added under error control (see the file comment):

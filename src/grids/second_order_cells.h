@@ -4,12 +4,16 @@
 // time (cells differ in cost by orders of magnitude, grazing and backscatter) and recorded. On a stop request no
 // new cell starts and, after the running ones are recorded, Interrupted(what) is thrown; a failure of the store
 // stops the same way and is rethrown.
+//
+// With several ranks (SecondOrderCheckpoint::ranks) the cells are shared out in rounds (grids/shared_cells.h):
+// the same estimates, bit for bit, since a cell's random numbers depend on its id alone.
 #include <atomic>
 #include <exception>
 #include <vector>
 
 #include "grids/interrupt.h"
 #include "grids/second_order.h"
+#include "grids/shared_cells.h"
 
 namespace rb {
 
@@ -17,6 +21,8 @@ template <class Estimate>
 std::vector<SecondOrderCell> estimate_cell_list(const std::vector<long>& ids, int nthreads,
                                                 const SecondOrderCheckpoint& checkpoint, const char* what,
                                                 const Estimate& estimate) {
+  if (checkpoint.ranks && checkpoint.ranks->distributed())
+    return estimate_shared_cells(ids, nthreads, checkpoint, what, estimate);
   std::vector<SecondOrderCell> cells(ids.size());
   std::vector<long> pending;  // positions in ids
   for (long k = 0; k < static_cast<long>(ids.size()); ++k) {

@@ -189,7 +189,7 @@ Level estimate_level(const EmbrechtsModel& model, const FirstOrderFn& first_orde
     const auto [w_i, w_o] = node_directions(L.axes, static_cast<std::size_t>(id));
     q1[static_cast<std::size_t>(id)] = first_order(w_i, w_o);
   }
-  const SecondOrderCheckpoint ck{checkpoint.store, checkpoint.table - level, checkpoint.stop};
+  const SecondOrderCheckpoint ck{checkpoint.store, checkpoint.table - level, checkpoint.stop, checkpoint.ranks};
   const std::uint64_t base = (std::uint64_t{1} << 59) + (static_cast<std::uint64_t>(level) << 40);
   const std::vector<SecondOrderCell> cells =
       estimate_cell_list(ids, nthreads, ck, "second-order field of the grid interrupted", [&](long id) {

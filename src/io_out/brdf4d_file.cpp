@@ -41,8 +41,7 @@ struct Brdf4DWriter::Impl {
   h5::Dataset theta_i, phi_i, theta_o, phi_o;
   h5::Dataset data[5];  // q, rough, volume, second_order, second_order_stderr
   int n_data = 3;       // 5 with second order
-  std::vector<EncodedChunk> chunks[2];  // n_data per lobe of a block; one set is encoded while the other is stored
-  std::vector<hsize_t> lobes[2];  // phi_i index of each lobe of the set
+  EncodedBlock sets[2];  // one block is encoded while the other is stored
   int next_set = 0;
   std::size_t raw = 0, stored = 0;
   std::unique_ptr<BackgroundSync> sync;  // durability while the planes are written (fd taken on the caller's thread)
@@ -51,12 +50,13 @@ struct Brdf4DWriter::Impl {
 
   void store(int set, hsize_t theta_i_index) {
     std::size_t plane_bytes = 0;
-    const std::size_t np = axes.phi_deg.size(), lobe = axes.theta_deg.size() * np, nl = lobes[set].size();
+    const std::size_t np = axes.phi_deg.size(), lobe = axes.theta_deg.size() * np, nl = sets[set].lobes.size();
+    const std::vector<hsize_t>& lobes = sets[set].lobes;
     for (std::size_t c = 0; c < n_data * nl; ++c) {
       const std::size_t k = c / nl, j = c % nl;
-      const EncodedChunk& ch = chunks[set][c];
-      data[k].write_chunk({theta_i_index, lobes[set][j], 0, 0}, ch.filter_mask, ch.data(), ch.size());
-      plane_sum[theta_i_index] += brdf4d_chunk_checksum(static_cast<int>(k), lobes[set][j], ch.data(), ch.size());
+      const EncodedChunk& ch = sets[set].chunks[c];
+      data[k].write_chunk({theta_i_index, lobes[j], 0, 0}, ch.filter_mask, ch.data(), ch.size());
+      plane_sum[theta_i_index] += brdf4d_chunk_checksum(static_cast<int>(k), lobes[j], ch.data(), ch.size());
       stored += ch.size();
       raw += lobe * sizeof(float);
       plane_bytes += ch.size();
@@ -139,20 +139,21 @@ Brdf4DWriter::~Brdf4DWriter() {
   if (impl_ && impl_->storing.valid()) impl_->storing.wait();
 }
 
-void Brdf4DWriter::write_plane(const Plane4D& plane, std::function<void(std::uint32_t)> after) {
-  Impl& s = *impl_;
-  const std::size_t nt = s.axes.theta_deg.size(), np = s.axes.phi_deg.size(), lobe = nt * np;
+void encode_brdf4d_block(const Plane4D& plane, const Axes4D& axes, const Brdf4DStorage& storage, EncodedBlock& out) {
+  const std::size_t nt = axes.theta_deg.size(), np = axes.phi_deg.size(), lobe = nt * np;
   const double* src[5] = {plane.q, plane.rough, plane.volume, plane.second_order, plane.second_order_stderr};
-  if (s.n_data == 5 && !(plane.second_order && plane.second_order_stderr))
+  const std::size_t nd = storage.second_order ? 5 : 3;
+  if (nd == 5 && !(plane.second_order && plane.second_order_stderr))
     throw std::logic_error("a plane without the second order that /brdf4d stores");
-  const int nthreads = resolve_threads(s.storage.threads);
-  // The set the previous plane is not using: its last user, two planes back, was waited for below.
-  const int set = s.next_set;
+  const int nthreads = resolve_threads(storage.threads);
   const std::size_t nl = plane.n_lobes;
-  std::vector<EncodedChunk>& chunks = s.chunks[set];
-  const std::size_t nd = static_cast<std::size_t>(s.n_data);
-  if (chunks.size() < nd * nl) chunks.resize(nd * nl);
-  s.lobes[set].assign(plane.lobes, plane.lobes + nl);
+  out.theta_i_index = plane.theta_i_index;
+  out.last_of_plane = plane.last_of_plane;
+  out.specular_albedo = plane.specular_albedo[0];
+  out.second_order_worst = plane.second_order_worst_relative_std_error;
+  out.lobes.assign(plane.lobes, plane.lobes + nl);
+  if (out.chunks.size() < nd * nl) out.chunks.resize(nd * nl);
+  out.chunks.resize(nd * nl);
   bool finite = true;
 #pragma omp parallel num_threads(nthreads) reduction(&& : finite)
   {
@@ -160,14 +161,95 @@ void Brdf4DWriter::write_plane(const Plane4D& plane, std::function<void(std::uin
 #pragma omp for schedule(dynamic, 1)
     for (long c = 0; c < static_cast<long>(nd * nl); ++c) {
       const std::size_t k = static_cast<std::size_t>(c) / nl, j = static_cast<std::size_t>(c) % nl;
-      finite = encoder.encode(src[k] + j * lobe, lobe, StoredType::float32, s.storage.deflate_level, chunks[c]) &&
+      finite = encoder.encode(src[k] + j * lobe, lobe, StoredType::float32, storage.deflate_level, out.chunks[c]) &&
                finite;
     }
   }
-  s.wait();  // the previous plane is stored: its set is free, and its failure surfaces here
   if (!finite) throw std::runtime_error("internal error: a value of /brdf4d that float32 cannot hold");
+}
+
+namespace {
+template <class T>
+void put(std::string& s, const T& v) {
+  s.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+template <class T>
+T take(const std::string& s, std::size_t& at) {
+  if (s.size() - at < sizeof(T)) throw std::runtime_error("a 4D block message cut short");
+  T v;
+  std::memcpy(&v, s.data() + at, sizeof v);
+  at += sizeof v;
+  return v;
+}
+}  // namespace
+
+std::string EncodedBlock::serialise() const {
+  std::string s;
+  std::size_t bytes = 0;
+  for (const EncodedChunk& c : chunks) bytes += c.size() + 12;
+  s.reserve(64 + 8 * lobes.size() + bytes);
+  put(s, static_cast<std::uint64_t>(theta_i_index));
+  put(s, static_cast<std::uint64_t>(last_of_plane));
+  put(s, specular_albedo);
+  put(s, second_order_worst);
+  put(s, static_cast<std::uint64_t>(lobes.size()));
+  for (hsize_t l : lobes) put(s, static_cast<std::uint64_t>(l));
+  put(s, static_cast<std::uint64_t>(chunks.size()));
+  for (const EncodedChunk& c : chunks) {
+    put(s, c.filter_mask);
+    put(s, static_cast<std::uint64_t>(c.size()));
+    s.append(reinterpret_cast<const char*>(c.data()), c.size());
+  }
+  return s;
+}
+
+EncodedBlock EncodedBlock::parse(const std::string& s) {
+  EncodedBlock b;
+  std::size_t at = 0;
+  b.theta_i_index = take<std::uint64_t>(s, at);
+  b.last_of_plane = take<std::uint64_t>(s, at) != 0;
+  b.specular_albedo = take<double>(s, at);
+  b.second_order_worst = take<double>(s, at);
+  const std::uint64_t nl = take<std::uint64_t>(s, at);
+  if (nl > (s.size() - at) / 8) throw std::runtime_error("a 4D block message with too many lobes");
+  for (std::uint64_t j = 0; j < nl; ++j) b.lobes.push_back(take<std::uint64_t>(s, at));
+  const std::uint64_t nc = take<std::uint64_t>(s, at);
+  if (nc > (s.size() - at) / 12) throw std::runtime_error("a 4D block message with too many chunks");
+  b.chunks.resize(nc);
+  for (EncodedChunk& c : b.chunks) {
+    c.filter_mask = take<std::uint32_t>(s, at);
+    const std::uint64_t n = take<std::uint64_t>(s, at);
+    if (n > s.size() - at) throw std::runtime_error("a 4D block message cut short");
+    std::memcpy(c.reserve(n), s.data() + at, n);
+    c.resize(n);
+    at += n;
+  }
+  return b;
+}
+
+void Brdf4DWriter::write_plane(const Plane4D& plane, std::function<void(std::uint32_t)> after) {
+  Impl& s = *impl_;
+  // The set the previous plane is not using: its last user, two planes back, was waited for.
+  const int set = s.next_set;
+  encode_brdf4d_block(plane, s.axes, s.storage, s.sets[set]);
+  s.wait();  // the previous plane is stored: its set is free, and its failure surfaces here
   s.next_set = 1 - set;
   const hsize_t index = plane.theta_i_index;
+  s.storing = std::async(std::launch::async, [&s, set, index, after = std::move(after)] {
+    s.store(set, index);
+    if (after) after(s.plane_sum[index]);
+  });
+}
+
+void Brdf4DWriter::write_encoded(EncodedBlock block, std::function<void(std::uint32_t)> after) {
+  Impl& s = *impl_;
+  if (block.chunks.size() != block.lobes.size() * static_cast<std::size_t>(s.n_data))
+    throw std::runtime_error("a 4D block whose chunks do not match its lobes");
+  s.wait();
+  const int set = s.next_set;
+  s.sets[set] = std::move(block);
+  s.next_set = 1 - set;
+  const hsize_t index = s.sets[set].theta_i_index;
   s.storing = std::async(std::launch::async, [&s, set, index, after = std::move(after)] {
     s.store(set, index);
     if (after) after(s.plane_sum[index]);

@@ -25,6 +25,7 @@
 
 #include "grids/brdf_grid4d.h"
 #include "grids/second_order_field.h"
+#include "io_out/chunk_codec.h"
 #include "storage/hdf5.h"
 
 namespace rb {
@@ -35,6 +36,25 @@ struct Brdf4DStorage {
   // Also /brdf4d/terms/second_order and second_order_stderr (every plane then brings Plane4D::second_order).
   bool second_order = false;
 };
+
+// One block of a theta_i plane with its chunks encoded (no HDF5 involved): what Brdf4DWriter stores, and what a
+// rank of a distributed run sends to rank 0 (io_out/shared_grid4d.h). chunks: n_data per lobe, dataset-major
+// (q, rough, volume[, second_order, its standard error]).
+struct EncodedBlock {
+  std::size_t theta_i_index = 0;
+  bool last_of_plane = true;
+  double specular_albedo = 0;  // alpha_s rho_s(theta_i)
+  double second_order_worst = 0;  // Plane4D::second_order_worst_relative_std_error
+  std::vector<hsize_t> lobes;
+  std::vector<EncodedChunk> chunks;
+  std::string serialise() const;
+  // Throws std::runtime_error on bytes that are no serialised block.
+  static EncodedBlock parse(const std::string& bytes);
+};
+
+// Encodes a block's chunks in parallel (storage.threads), into `out`'s buffers (kept between blocks). Throws
+// std::runtime_error on a value that float32 cannot hold (NaN, infinite, too large).
+void encode_brdf4d_block(const Plane4D& block, const Axes4D& axes, const Brdf4DStorage& storage, EncodedBlock& out);
 
 class Brdf4DWriter {
  public:
@@ -57,6 +77,8 @@ class Brdf4DWriter {
   // previous plane's storing is rethrown here (or by wait / finish).
   // `after` is given the plane's checksum: the sum of brdf4d_chunk_checksum over every chunk stored for it.
   void write_plane(const Plane4D& plane, std::function<void(std::uint32_t)> after = {});
+  // The same for a block encoded already (by encode_brdf4d_block, here or on another rank).
+  void write_encoded(EncodedBlock block, std::function<void(std::uint32_t)> after = {});
   // Waits until every plane handed over is stored and its `after` has run; rethrows their failure.
   void wait();
   // wait(), then rho_surf on the axes, the specular albedo and, with second order, /brdf4d/second_order_field and

@@ -1,5 +1,6 @@
 #include "io_out/grid4d_file.h"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <memory>
@@ -9,6 +10,8 @@
 #include "grids/interrupt.h"
 #include "io_out/brdf4d_file.h"
 #include "io_out/result_file.h"
+#include "io_out/shared_grid4d_sink.h"
+#include "io_out/shared_outcome.h"
 #include "plan/effect_plan.h"
 #include "plan/grid4d_job.h"
 
@@ -25,8 +28,9 @@ double since(std::chrono::steady_clock::time_point t) {
 struct PlaneRecords {
   std::vector<std::uint8_t> done;
   std::vector<double> specular_albedo;
+  std::vector<double> second_order_worst;  // per plane: its largest second-order stderr relative to q1 (0 without)
   std::vector<double> checksum;  // per plane: record_checksum(run, (plane, its chunks' checksum)), exact in float64
-  h5::Dataset done_ds, spec_ds, sum_ds;
+  h5::Dataset done_ds, spec_ds, sum_ds, worst_ds;
 };
 
 // A plane's record checksum: the chunks' checksum keyed by the run and the plane.
@@ -63,6 +67,7 @@ std::unique_ptr<Brdf4DWriter> open_writer(const h5::Group& root, const Axes4D& a
   const std::size_t nt = axes.theta_deg.size();
   rec.done.assign(nt, 0);
   rec.specular_albedo.assign(nt, 0.0);
+  rec.second_order_worst.assign(nt, 0.0);
   rec.checksum.assign(nt, 0.0);
   if (cp && cp->resumed()) {
     // A run killed while writing its final groups may have left some: they are written again. The r-tables stay
@@ -77,14 +82,18 @@ std::unique_ptr<Brdf4DWriter> open_writer(const h5::Group& root, const Axes4D& a
     const h5::Group st = cp->state();
     rec.done_ds = st.open_dataset("brdf4d/planes_done");
     rec.spec_ds = st.open_dataset("brdf4d/specular_albedo");
+    rec.worst_ds = st.open_dataset("brdf4d/second_order_worst");
     rec.sum_ds = st.open_dataset("brdf4d/plane_checksum");
-    if (rec.done_ds.size() != nt || rec.spec_ds.size() != nt || rec.sum_ds.size() != nt)
+    if (rec.done_ds.size() != nt || rec.spec_ds.size() != nt || rec.sum_ds.size() != nt || rec.worst_ds.size() != nt)
       throw h5::Error("checkpoint " + rec.done_ds.path() + " does not match the grid's axes");
     const std::vector<double> done = rec.done_ds.read_doubles();
     rec.done.assign(done.begin(), done.end());
     rec.specular_albedo = rec.spec_ds.read_doubles();
+    rec.second_order_worst = rec.worst_ds.read_doubles();
     rec.checksum = rec.sum_ds.read_doubles();
     const std::size_t rejected = reject_altered_planes(*cp, axes, rec);
+    for (std::size_t i = 0; i < nt; ++i)
+      if (!rec.done[i]) rec.second_order_worst[i] = 0.0;
     if (rejected > 0 && note)
       note("checkpoint '" + cp->path().string() + "': " + std::to_string(rejected) +
            " recorded theta_i planes fail their checksum: they are computed again");
@@ -96,6 +105,7 @@ std::unique_ptr<Brdf4DWriter> open_writer(const h5::Group& root, const Axes4D& a
     const h5::Group g = cp->state().create_group("brdf4d");
     rec.done_ds = h5::write_dataset(g, "planes_done", {nt}, rec.done.data());
     rec.spec_ds = h5::write_dataset(g, "specular_albedo", {nt}, rec.specular_albedo.data());
+    rec.worst_ds = h5::write_dataset(g, "second_order_worst", {nt}, rec.second_order_worst.data());
     rec.sum_ds = h5::write_dataset(g, "plane_checksum", {nt}, rec.checksum.data());
     cp->mark_ready();
   }
@@ -103,48 +113,48 @@ std::unique_ptr<Brdf4DWriter> open_writer(const h5::Group& root, const Axes4D& a
 }
 
 // The job's planes into the writer; with a checkpoint each plane is recorded once its chunks are on disk.
-class FileSink final : public Grid4DSink {
+class FileSink final : public EncodedBlockSink {
  public:
   FileSink(Brdf4DWriter& writer, PlaneRecords& rec, CheckpointFile* cp) : writer_(writer), rec_(rec), cp_(cp) {}
   bool has_plane(std::size_t i) const override { return rec_.done[i] != 0; }
   void write(const Plane4D& plane) override {
-    const std::size_t i = plane.theta_i_index;
-    rec_.specular_albedo[i] = plane.specular_albedo[0];
-    if (!cp_ || !plane.last_of_plane) {  // a plane in blocks is recorded with its last block
-      writer_.write_plane(plane);
-      return;
-    }
-    // The plane's chunks and its albedo on disk first, then its flag (io_out/checkpoint_file.h), on the writer's
-    // thread after the chunks; it gets copies of the records as they stand with this plane in them.
-    rec_.done[i] = 1;
-    const hsize_t nt = rec_.done.size();
-    writer_.write_plane(plane, [&rec = rec_, cp = cp_, nt, i, spec = rec_.specular_albedo,
-                                done = rec_.done](std::uint32_t chunks) {
-      // The checksum is kept in `rec` (the writer's thread owns it until drained), then written with the albedo.
-      rec.checksum[i] = plane_record(*cp, i, chunks);
-      rec.spec_ds.write_slab({0}, {nt}, spec.data());
-      rec.sum_ds.write_slab({0}, {nt}, rec.checksum.data());
-      cp->flush();
-      rec.done_ds.write_slab({0}, {nt}, done.data());
-      cp->flush();
-    });
+    writer_.write_plane(plane, record(plane.theta_i_index, plane.specular_albedo[0],
+                                      plane.second_order_worst_relative_std_error, plane.last_of_plane));
+  }
+  void write_encoded(EncodedBlock block) override {
+    auto after = record(block.theta_i_index, block.specular_albedo, block.second_order_worst, block.last_of_plane);
+    writer_.write_encoded(std::move(block), std::move(after));
   }
   void drain() override { writer_.wait(); }
 
  private:
+  // What follows the block's chunks on disk: with a checkpoint, a plane's last block records it (its chunks and
+  // its albedo on disk first, then its flag, io_out/checkpoint_file.h), on the writer's thread after the chunks,
+  // with copies of the records as they stand with this plane in them.
+  std::function<void(std::uint32_t)> record(std::size_t i, double specular_albedo, double worst, bool last_of_plane) {
+    rec_.specular_albedo[i] = specular_albedo;
+    rec_.second_order_worst[i] = std::max(rec_.second_order_worst[i], worst);  // over the plane's blocks
+    if (!cp_ || !last_of_plane) return {};
+    rec_.done[i] = 1;
+    const hsize_t nt = rec_.done.size();
+    return [&rec = rec_, cp = cp_, nt, i, spec = rec_.specular_albedo, worst_of = rec_.second_order_worst,
+            done = rec_.done](std::uint32_t chunks) {
+      // The checksum is kept in `rec` (the writer's thread owns it until drained), then written with the albedo.
+      rec.checksum[i] = plane_record(*cp, i, chunks);
+      rec.spec_ds.write_slab({0}, {nt}, spec.data());
+      rec.worst_ds.write_slab({0}, {nt}, worst_of.data());
+      rec.sum_ds.write_slab({0}, {nt}, rec.checksum.data());
+      cp->flush();
+      rec.done_ds.write_slab({0}, {nt}, done.data());
+      cp->flush();
+    };
+  }
   Brdf4DWriter& writer_;
   PlaneRecords& rec_;
   CheckpointFile* cp_;
 };
 
-// Streams the grid through the sink, finishes /brdf4d and fills the report's grid figures.
-void stream_to_writer(Brdf4DWriter& writer, PlaneRecords& rec, CheckpointFile* cp, const JobResult& job,
-                      const Scene& scene, const Axes4D& axes, const ProgressFn& progress,
-                      const std::atomic<bool>* stop, Grid4DJobReport& rep) {
-  const auto tg = std::chrono::steady_clock::now();
-  FileSink sink(writer, rec, cp);
-  const Grid4DRun run = stream_grid4d(job, scene, axes, sink, progress, stop);
-  writer.finish(run.rho, rec.specular_albedo, run.second_order_field.get(), run.second_order_worst_relative_std_error);
+void copy_run_figures(const Grid4DRun& run, Grid4DJobReport& rep) {
   rep.second_order = run.second_order_field != nullptr;
   if (rep.second_order) {
     rep.second_order_seconds = run.second_order_seconds;
@@ -159,8 +169,45 @@ void stream_to_writer(Brdf4DWriter& writer, PlaneRecords& rec, CheckpointFile* c
   rep.fast_kernel = run.stats.fast_kernel;
   rep.lobes_computed = run.stats.lobes_computed;
   rep.blocks_per_plane = run.stats.blocks_per_plane;
+}
+
+// Streams the grid through the sink (shared over the ranks when there are several), finishes /brdf4d and fills
+// the report's grid figures.
+void stream_to_writer(Brdf4DWriter& writer, PlaneRecords& rec, CheckpointFile* cp, const JobResult& job,
+                      const Scene& scene, const Axes4D& axes, const ProgressFn& progress,
+                      const std::atomic<bool>* stop, const RankGroup& ranks, const Brdf4DStorage& storage,
+                      Grid4DJobReport& rep) {
+  const auto tg = std::chrono::steady_clock::now();
+  FileSink file_sink(writer, rec, cp);
+  std::optional<SharedGrid4DSink> shared;
+  if (ranks.distributed()) shared.emplace(ranks, axes, storage, &file_sink, stop);
+  Grid4DSink& sink = shared ? static_cast<Grid4DSink&>(*shared) : file_sink;
+  const Grid4DRun run = stream_grid4d(job, scene, axes, sink, progress, stop, &ranks);
+  // The worst cell over every plane, those of an earlier run too: the file does not depend on who computed what.
+  const double worst = *std::max_element(rec.second_order_worst.begin(), rec.second_order_worst.end());
+  writer.finish(run.rho, rec.specular_albedo, run.second_order_field.get(), worst);
+  copy_run_figures(run, rep);
+  if (rep.second_order) rep.second_order_worst_relative_std_error = worst;
+  if (shared) {
+    rep.planes_resumed = shared->planes_stored_before();
+    rep.exchange_seconds = shared->exchange_seconds();
+    rep.bytes_received = shared->bytes_received();
+  }
   rep.raw_bytes = writer.raw_bytes();
   rep.stored_bytes = writer.stored_bytes();
+  rep.grid_seconds = since(tg);
+}
+
+// A rank other than 0: its share of the planes, encoded and sent to rank 0; no file.
+void stream_to_root(const JobResult& job, const Scene& scene, const Axes4D& axes, const ProgressFn& progress,
+                    const std::atomic<bool>* stop, const RankGroup& ranks, const Brdf4DStorage& storage,
+                    Grid4DJobReport& rep) {
+  const auto tg = std::chrono::steady_clock::now();
+  SharedGrid4DSink sink(ranks, axes, storage, nullptr, stop);
+  const Grid4DRun run = stream_grid4d(job, scene, axes, sink, progress, stop, &ranks);
+  copy_run_figures(run, rep);
+  rep.planes_resumed = sink.planes_stored_before();
+  rep.exchange_seconds = sink.exchange_seconds();
   rep.grid_seconds = since(tg);
 }
 
@@ -177,8 +224,41 @@ CheckpointCheck chunks_check(const Axes4D& axes, const std::string& path) {
 
 }  // namespace
 
+namespace {
+
+// The r-tables of the 4D job, or, when the checkpoint keeps them, the model and the rho_surf table alone.
+// `recorded` (the checkpoint has the r-tables) is rank 0's knowledge, shared with every rank.
+JobResult rtables_of_job(const Scene& scene, const Scene& scene_in, CheckpointFile* cp, bool recorded,
+                         const ProgressFn& progress, const CheckpointRequest& checkpoint, const RankGroup& ranks) {
+  JobResult job;
+  if (recorded) {
+    job = prepare_job(scene);
+    const std::string effects = ranks.broadcast(cp ? cp->state().read_string_attribute("effects") : std::string());
+    job.effects = nlohmann::json::parse(effects).get<std::vector<std::string>>();
+    if (grid4d_has_second_order(job, scene)) {  // the energy correction of the planes: the same curve again
+      const SecondOrderSettings& so = scene.second_order;
+      job.rho_surf_second_order = SecondOrderAlbedoCurve(*job.model, so.seed, so.rho_nodes, so.rho_paths, job.threads);
+    }
+    return job;
+  }
+  job = run_job(scene, progress, JobCheckpoint{nullptr, checkpoint.stop, &ranks});
+  if (cp) {
+    // The tables first (flush), then the record that they are complete (flush).
+    write_rtable_groups(cp->root(), scene_in, job.rtables, job.spectral_rtables ? &*job.spectral_rtables : nullptr);
+    cp->flush();
+    const h5::Group st = cp->state();
+    st.set_attribute("effects", nlohmann::json(job.effects).dump());
+    st.set_attribute("rtables_done", std::int64_t{1});
+    cp->flush();
+  }
+  return job;
+}
+
+}  // namespace
+
 Grid4DJobReport run_grid4d_to_file(const Scene& scene_in, const std::string& path, int deflate_level,
-                                   const ProgressFn& progress, const CheckpointRequest& checkpoint) {
+                                   const ProgressFn& progress, const CheckpointRequest& checkpoint,
+                                   const RankGroup& ranks) {
   const auto t0 = std::chrono::steady_clock::now();
   const BrdfRequest request = scene_in.brdf ? *scene_in.brdf : BrdfRequest{};
   Scene scene = scene_in;
@@ -188,47 +268,39 @@ Grid4DJobReport run_grid4d_to_file(const Scene& scene_in, const std::string& pat
   rep.n_theta = axes.theta_deg.size();
   rep.n_phi = axes.phi_deg.size();
   rep.cells = axes.cells();
+  rep.ranks = ranks.size();
+  const Brdf4DStorage storage{deflate_level, scene.threads, grid_wants_second_order(scene)};
+  // A distributed run always builds its file in a checkpoint (rank 0's): a lost rank must not lose the others'.
+  const bool checkpointed = checkpoint.enabled || ranks.distributed();
 
-  // With a checkpoint: open it (or refuse) before any computation, and set up /brdf4d in it at once.
-  // Declared in this order so that they are destroyed in reverse: the writer stores planes on its own thread,
-  // with `rec` and the checkpoint in use there, and its destructor waits for that thread; whatever ends the run
-  // early, the records and the file outlive it.
+  // With a checkpoint: open it (or refuse) before any computation, and set up /brdf4d in it at once; rank 0
+  // alone, telling the others how that went. Declared in this order so that they are destroyed in reverse: the
+  // writer stores planes on its own thread, with `rec` and the checkpoint in use there, and its destructor waits
+  // for that thread; whatever ends the run early, the records and the file outlive it.
   std::optional<CheckpointFile> cp;
   PlaneRecords rec;
   std::unique_ptr<Brdf4DWriter> writer;
-  if (checkpoint.enabled) {
-    const nlohmann::json settings = {{"grid", "4d"}, {"theta_step_deg", request.theta_step(true)},
-                                     {"phi_step_deg", request.phi_step(true)}, {"deflate", deflate_level}};
-    cp.emplace(path, run_fingerprint("grid4d", scene_in, settings), scene_to_json(scene_in).dump(), checkpoint.policy,
-               checkpoint.note, chunks_check(axes, path));
-    writer = open_writer(cp->root(), axes, Brdf4DStorage{deflate_level, scene.threads, grid_wants_second_order(scene)}, &*cp, rec, checkpoint.note);
-  }
+  if (checkpointed)
+    run_on_root_shared(ranks, [&] {
+      const nlohmann::json settings = {{"grid", "4d"}, {"theta_step_deg", request.theta_step(true)},
+                                       {"phi_step_deg", request.phi_step(true)}, {"deflate", deflate_level}};
+      cp.emplace(path, run_fingerprint("grid4d", scene_in, settings), scene_to_json(scene_in).dump(),
+                 checkpoint.policy, checkpoint.note, chunks_check(axes, path));
+      writer = open_writer(cp->root(), axes, storage, &*cp, rec, checkpoint.note);
+    });
 
   // The r-tables. A checkpoint keeps them once written (their exact Q0/Qd integrals and, with second order, their
   // random walks are the costly part): a resumed run then rebuilds only the model and the rho_surf table.
-  JobResult job;
-  if (cp && cp->resumed() && rtables_recorded(*cp)) {
-    job = prepare_job(scene);
-    job.effects = nlohmann::json::parse(cp->state().read_string_attribute("effects")).get<std::vector<std::string>>();
-    if (grid4d_has_second_order(job, scene)) {  // the energy correction of the planes: the same curve again
-      const SecondOrderSettings& so = scene.second_order;
-      job.rho_surf_second_order = SecondOrderAlbedoCurve(*job.model, so.seed, so.rho_nodes, so.rho_paths, job.threads);
-    }
-  } else {
-    job = run_job(scene, progress, JobCheckpoint{nullptr, checkpoint.stop});
-    if (cp) {
-      // The tables first (flush), then the record that they are complete (flush).
-      write_rtable_groups(cp->root(), scene_in, job.rtables, job.spectral_rtables ? &*job.spectral_rtables : nullptr);
-      cp->flush();
-      const h5::Group st = cp->state();
-      st.set_attribute("effects", nlohmann::json(job.effects).dump());
-      st.set_attribute("rtables_done", std::int64_t{1});
-      cp->flush();
-    }
-  }
-  if (stop_requested(checkpoint.stop)) throw Interrupted("interrupted after the r-tables");
+  const bool recorded = ranks.broadcast(cp && cp->resumed() && rtables_recorded(*cp) ? "1" : "0") == "1";
+  JobResult job = rtables_of_job(scene, scene_in, cp ? &*cp : nullptr, recorded, progress, checkpoint, ranks);
+  if (ranks.any(stop_requested(checkpoint.stop))) throw Interrupted("interrupted after the r-tables");
   rep.rtable_seconds = since(t0);
   rep.threads = job.threads;
+  if (!ranks.is_root()) {
+    stream_to_root(job, scene, axes, progress, checkpoint.stop, ranks, storage, rep);
+    rep.total_seconds = since(t0);
+    return rep;
+  }
   job.effects.push_back("brdf4d");
   mark_second_order_outputs(job.effects, grid4d_has_second_order(job, scene));
   {
@@ -245,7 +317,7 @@ Grid4DJobReport run_grid4d_to_file(const Scene& scene_in, const std::string& pat
   ResultContent content;
   if (scales) content.spectral_brdf = &*scales;
   if (cp) {
-    stream_to_writer(*writer, rec, &*cp, job, scene, axes, progress, checkpoint.stop, rep);
+    stream_to_writer(*writer, rec, &*cp, job, scene, axes, progress, checkpoint.stop, ranks, storage, rep);
     writer.reset();
     rec = PlaneRecords{};
     record.wall_time_s = since(t0);
@@ -259,7 +331,8 @@ Grid4DJobReport run_grid4d_to_file(const Scene& scene_in, const std::string& pat
       Brdf4DWriter w(root, axes, Brdf4DStorage{deflate_level, job.threads, grid4d_has_second_order(job, scene)});
       none.done.assign(axes.theta_deg.size(), 0);
       none.specular_albedo.assign(axes.theta_deg.size(), 0.0);
-      stream_to_writer(w, none, nullptr, job, scene, axes, progress, nullptr, rep);
+      none.second_order_worst.assign(axes.theta_deg.size(), 0.0);
+      stream_to_writer(w, none, nullptr, job, scene, axes, progress, nullptr, ranks, storage, rep);
       record.wall_time_s = since(t0);
     };
     write_result_file(path, record, content);

@@ -13,6 +13,7 @@
 
 #include "grids/second_order_field.h"
 #include "io_out/checkpoint_file.h"
+#include "parallel/ranks.h"
 #include "plan/job.h"
 #include "scene/scene.h"
 
@@ -38,12 +39,20 @@ struct Grid4DJobReport {
   double second_order_seconds = 0;
   SecondOrderFieldReport second_order_field;
   double second_order_worst_relative_std_error = 0;
+  // A distributed run (parallel/ranks.h): the ranks, the time in the exchanges of planes, the encoded bytes rank 0
+  // received.
+  int ranks = 1;
+  double exchange_seconds = 0;
+  std::size_t bytes_received = 0;
 };
 
 // Computes and writes the result file `path` (atomically). The steps are the scene's brdf request (4D defaults,
 // scene/scene.h). deflate_level: the chunks' zlib level (io_out/brdf4d_file.h). Throws CheckpointConflict if the
 // policy forbids an existing checkpoint, Interrupted on a stop request (the checkpoint closed consistently).
+// `ranks`: the processes that share the work (parallel/ranks.h); rank 0 alone writes the file (and its
+// checkpoint, which a distributed run always keeps); the others return their share's figures.
 Grid4DJobReport run_grid4d_to_file(const Scene& scene, const std::string& path, int deflate_level,
-                                   const ProgressFn& progress = {}, const CheckpointRequest& checkpoint = {});
+                                   const ProgressFn& progress = {}, const CheckpointRequest& checkpoint = {},
+                                   const RankGroup& ranks = single_process());
 
 }  // namespace rb

@@ -5,6 +5,7 @@
 #include "grids/second_order_field.h"
 #include "grids/brdf_grid.h"
 #include "io_out/result_file.h"
+#include "io_out/shared_outcome.h"
 #include "model/standard_grid.h"
 
 namespace rb {
@@ -24,7 +25,7 @@ nlohmann::json fingerprint_settings(const Scene& scene) {
 // The job in its checkpoint: the cell sets are one per r-table and the 3D grid's second order when asked.
 JobResult run_checkpointed(const Scene& scene, const std::string& path, const CheckpointRequest& request,
                            std::chrono::steady_clock::time_point started, const ProgressFn& progress,
-                           JobFileReport& report) {
+                           JobFileReport& report, const RankGroup& ranks) {
   std::vector<CheckpointSecondOrderStore::Table> tables;
   const long rtable_cells = static_cast<long>(kStandardTanCount * kStandardBetaCount);
   const std::vector<double> angles = rtable_angles(scene);
@@ -35,9 +36,15 @@ JobResult run_checkpointed(const Scene& scene, const std::string& path, const Ch
         axes.theta_i_deg.back(), scene.brdf->theta_step(false), scene.brdf->phi_step(false), true);
     for (const auto& [id, nodes] : second_order_field_tables(limits, true)) tables.push_back({id, nodes});
   }
-  CheckpointFile cp(path, run_fingerprint(scene.brdf ? "grid" : "rtable", scene, fingerprint_settings(scene)),
-                    scene_to_json(scene).dump(), request.policy, request.note,
-                    [&tables](const h5::Group& root) { return CheckpointSecondOrderStore::check_tables(root, tables); });
+  // Rank 0 alone opens the checkpoint (or refuses it) and tells the others.
+  std::optional<CheckpointFile> checkpoint;
+  run_on_root_shared(ranks, [&] {
+    checkpoint.emplace(path, run_fingerprint(scene.brdf ? "grid" : "rtable", scene, fingerprint_settings(scene)),
+                       scene_to_json(scene).dump(), request.policy, request.note,
+                       [&tables](const h5::Group& root) { return CheckpointSecondOrderStore::check_tables(root, tables); });
+  });
+  if (!ranks.is_root()) return run_job(scene, progress, JobCheckpoint{nullptr, request.stop, &ranks});
+  CheckpointFile& cp = *checkpoint;
   if (cp.resumed()) cp.clear_results();
   std::optional<JobResult> job;
   {
@@ -48,7 +55,7 @@ JobResult run_checkpointed(const Scene& scene, const std::string& path, const Ch
       request.note("checkpoint '" + cp.path().string() + "': " + std::to_string(store.rejected_cells()) +
                    " recorded second-order cells fail their checksum or are inconsistent: they are estimated again");
     try {
-      job = run_job(scene, progress, JobCheckpoint{&store, request.stop});
+      job = run_job(scene, progress, JobCheckpoint{&store, request.stop, &ranks});
     } catch (...) {
       // Interrupted or failed: keep what was estimated, close the checkpoint consistently, pass the error on.
       try {
@@ -71,14 +78,16 @@ JobResult run_checkpointed(const Scene& scene, const std::string& path, const Ch
 
 JobResult run_job_to_file(const Scene& scene, const std::string& path, const CheckpointRequest& checkpoint,
                           std::chrono::steady_clock::time_point started, const ProgressFn& progress,
-                          JobFileReport* report) {
+                          JobFileReport* report, const RankGroup& ranks) {
   JobFileReport local;
   JobFileReport& rep = report ? *report : local;
   if (job_has_checkpoint_units(scene)) {
     rep.checkpointed = true;
-    return run_checkpointed(scene, path, checkpoint, started, progress, rep);
+    return run_checkpointed(scene, path, checkpoint, started, progress, rep, ranks);
   }
+  // Nothing here to share (a first-order job takes milliseconds to seconds): every rank computes it, rank 0 writes.
   JobResult job = run_job(scene, progress);
+  if (!ranks.is_root()) return job;
   const auto t1 = std::chrono::steady_clock::now();
   write_result_file(path, record_of(scene, job, seconds_since(started)), content_of(job));
   rep.write_seconds = seconds_since(t1);

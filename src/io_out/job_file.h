@@ -8,6 +8,7 @@
 #include <string>
 
 #include "io_out/checkpoint_file.h"
+#include "parallel/ranks.h"
 #include "plan/job.h"
 #include "scene/scene.h"
 
@@ -23,8 +24,10 @@ struct JobFileReport {
 // checkpoint units (its `enabled` is implied for them and ignored otherwise). Throws CheckpointConflict,
 // Interrupted (the checkpoint closed consistently) or the errors of the job and the writers (a checkpoint then
 // stays for a resume).
+// `ranks` (parallel/ranks.h) share the second-order cells; rank 0 alone keeps the checkpoint and writes the file,
+// and every rank returns the whole job.
 JobResult run_job_to_file(const Scene& scene, const std::string& path, const CheckpointRequest& checkpoint,
                           std::chrono::steady_clock::time_point started, const ProgressFn& progress = {},
-                          JobFileReport* report = nullptr);
+                          JobFileReport* report = nullptr, const RankGroup& ranks = single_process());
 
 }  // namespace rb

@@ -48,6 +48,8 @@ class RankSession {
   RankSession(const RankSession&) = delete;
   RankSession& operator=(const RankSession&) = delete;
   const RankGroup& group() const;
+  // Ends MPI now (before a quick exit that skips the destructor); the destructor then does nothing.
+  void end();
   // Ends the whole job with `status` at once (a rank that failed alone while the others wait in an exchange).
   [[noreturn]] static void abort_job(int status);
   // "serial" or the MPI library's name and version, for the provenance.

@@ -109,13 +109,16 @@ RankSession::RankSession(int& argc, char**& argv) {
   g_world = new MpiWorld();
 }
 
-RankSession::~RankSession() {
+RankSession::~RankSession() { end(); }
+
+void RankSession::end() {
+  if (!g_world) return;
   delete g_world;
   g_world = nullptr;
   MPI_Finalize();
 }
 
-const RankGroup& RankSession::group() const { return *g_world; }
+const RankGroup& RankSession::group() const { return g_world ? static_cast<const RankGroup&>(*g_world) : single_process(); }
 
 void RankSession::abort_job(int status) {
   MPI_Abort(MPI_COMM_WORLD, status);

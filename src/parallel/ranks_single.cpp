@@ -26,6 +26,7 @@ const RankGroup& single_process() {
 #if !defined(ROADBRDF_MPI)
 RankSession::RankSession(int&, char**&) {}
 RankSession::~RankSession() = default;
+void RankSession::end() {}
 const RankGroup& RankSession::group() const { return single_process(); }
 void RankSession::abort_job(int status) { std::_Exit(status); }
 std::string RankSession::library() { return "serial"; }

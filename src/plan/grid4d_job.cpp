@@ -23,8 +23,10 @@ bool grid4d_has_second_order(const JobResult& job, const Scene& scene) {
 }
 
 Grid4DRun stream_grid4d(const JobResult& job, const Scene& scene, const Axes4D& axes, Grid4DSink& sink,
-                        const ProgressFn& progress, const std::atomic<bool>* stop) {
+                        const ProgressFn& progress, const std::atomic<bool>* job_stop, const RankGroup* ranks) {
   Grid4DRun run;
+  const RankGroup& group = ranks ? *ranks : single_process();
+  const std::atomic<bool>* stop = sink.agreed_stop() ? sink.agreed_stop() : job_stop;
   const auto t0 = std::chrono::steady_clock::now();
   // The r-tables' rho_surf table (built whenever there is a volume term) serves the grid too, within its
   // tolerance; without a volume term rho_surf is only reported, integrated on the axes.
@@ -32,13 +34,13 @@ Grid4DRun stream_grid4d(const JobResult& job, const Scene& scene, const Axes4D& 
   run.rho = table_ready ? rho_surf_on_axes(job.rho_surf, axes)
                         : rho_surf_on_axes(*job.model, axes, scene.tolerance, job.threads);
   run.rho_seconds = seconds_since(t0);
-  if (stop_requested(stop)) throw Interrupted("interrupted before the 4D grid");
+  if (group.any(stop_requested(job_stop))) throw Interrupted("interrupted before the 4D grid");
   std::optional<Grid4DSecondOrder> second;
   if (grid4d_has_second_order(job, scene)) {
     const auto t1 = std::chrono::steady_clock::now();
     if (progress) progress("brdf4d second order", 0.0);
     second = grid4d_second_order(*job.model, job.rho_surf, run.rho, scene.second_order, job.rho_surf_second_order,
-                                 axes, job.threads, {nullptr, kBrdfFieldTable, stop});
+                                 axes, job.threads, {nullptr, kBrdfFieldTable, job_stop, ranks});
     run.second_order_field = second->field;
     run.second_order_seconds = seconds_since(t1);
   }
@@ -52,6 +54,7 @@ Grid4DRun stream_grid4d(const JobResult& job, const Scene& scene, const Axes4D& 
     with.q = so_q.data();
     with.second_order = so_value.data();
     with.second_order_stderr = so_se.data();
+    with.second_order_worst_relative_std_error = worst;
     sink.write(with);
   };
   run.stats = compute_brdf_grid4d(
@@ -65,6 +68,8 @@ Grid4DRun stream_grid4d(const JobResult& job, const Scene& scene, const Axes4D& 
       },
       progress ? [&](double f) { progress("brdf4d", f); } : std::function<void(double)>{}, false,
       second ? &second->reflected : &run.rho, [&](std::size_t i) { return sink.has_plane(i); });
+  sink.done();
+  if (stop_requested(stop)) throw Interrupted("4D grid interrupted");
   return run;
 }
 

@@ -24,6 +24,11 @@ class Grid4DSink {
   virtual void write(const Plane4D& block) = 0;
   // Returns when everything handed over is stored: called before a stop request ends the computation.
   virtual void drain() = 0;
+  // Every plane this process computes has been handed over (a distributed sink then waits for the other ranks').
+  virtual void done() {}
+  // The stop request as the sink sees it: for a distributed sink, the one all ranks agreed on at the last
+  // exchange (so that every rank stops after the same plane); null: the job's own.
+  virtual const std::atomic<bool>* agreed_stop() const { return nullptr; }
 };
 
 struct Grid4DRun {
@@ -46,7 +51,10 @@ bool grid4d_has_second_order(const JobResult& job, const Scene& scene);
 // second-order field when the grid has one (grids/grid_second_order.h: computed again by a resumed run, bit for
 // bit the same), then every plane the sink does not have yet, with q = rough + volume (+ second order). When `stop` is set, the computation ends after the current plane, once
 // the sink has stored it, with Interrupted.
+// `ranks` (parallel/ranks.h; null: this process alone) share the second-order field's nodes; the planes are
+// shared by the sink (has_plane is true for the planes of other ranks).
 Grid4DRun stream_grid4d(const JobResult& job, const Scene& scene, const Axes4D& axes, Grid4DSink& sink,
-                        const ProgressFn& progress = {}, const std::atomic<bool>* stop = nullptr);
+                        const ProgressFn& progress = {}, const std::atomic<bool>* stop = nullptr,
+                        const RankGroup* ranks = nullptr);
 
 }  // namespace rb

@@ -70,8 +70,10 @@ JobResult prepare_job(const Scene& scene) {
 }
 
 JobResult run_job(const Scene& scene, const ProgressFn& progress, const JobCheckpoint& checkpoint) {
+  // Between stages; with several ranks, agreed, so that every rank stops at the same stage.
   auto check_stop = [&](const char* stage) {
-    if (stop_requested(checkpoint.stop)) throw Interrupted(std::string("interrupted ") + stage);
+    const bool stop = stop_requested(checkpoint.stop);
+    if (checkpoint.ranks ? checkpoint.ranks->any(stop) : stop) throw Interrupted(std::string("interrupted ") + stage);
   };
   // Fail before any work: the photometric grid of a spectral index is not separable like the volume factors.
   if (scene.brdf && scene_has_spectral_index(scene))
@@ -107,7 +109,7 @@ JobResult run_job(const Scene& scene, const ProgressFn& progress, const JobCheck
     }
     for (size_t a = 0; a < angles.size() && !out.spectral_rtables; ++a) {
       if (progress) progress("rtable", static_cast<double>(a) / angles.size());
-      const SecondOrderCheckpoint ck{checkpoint.second_order, static_cast<int>(a), checkpoint.stop};
+      const SecondOrderCheckpoint ck{checkpoint.second_order, static_cast<int>(a), checkpoint.stop, checkpoint.ranks};
       out.rtables.push_back(second_order ? rtable_with_second_order(scene, out, angles[a], ck)
                                                        : compute_rtable(*out.model, out.rho_surf, angles[a]));
       if (a + 1 < angles.size()) check_stop("between r-tables");
@@ -124,7 +126,7 @@ JobResult run_job(const Scene& scene, const ProgressFn& progress, const JobCheck
                                  progress ? [&](double f) { progress("brdf", f); } : std::function<void(double)>{});
     if (second_order && scene.second_order.brdf) {
       check_stop("after the first-order grid");
-      add_second_order_to_grid(scene, out, {checkpoint.second_order, kBrdfFieldTable, checkpoint.stop});
+      add_second_order_to_grid(scene, out, {checkpoint.second_order, kBrdfFieldTable, checkpoint.stop, checkpoint.ranks});
     }
     mark_second_order_outputs(out.effects, second_order && scene.second_order.brdf);
     out.brdf_seconds = seconds_since(t0);

@@ -43,9 +43,12 @@ struct JobResult {
 // r-table in increasing angle, kBrdfFieldTable - level = a level of the grid's second-order field) and the stop request
 // (grids/interrupt.h), checked between the stages and between second-order cells; run_job then throws
 // Interrupted. Both null: no checkpoint, no interruption.
+// `ranks`: the processes that share the second-order cells (parallel/ranks.h; null: this one alone); with
+// several, rank 0 alone has the store and every rank ends with the whole result.
 struct JobCheckpoint {
   SecondOrderCellStore* second_order = nullptr;
   const std::atomic<bool>* stop = nullptr;
+  const RankGroup* ranks = nullptr;
 };
 
 // Follows the effect plan of the scene (plan_effects, computed here with the job's rho_surf table): second order
