@@ -32,18 +32,18 @@ void print_grid4d_summary(const Grid4DJobReport& r, const std::string& output) {
   const double mb = 1e-6 * static_cast<double>(r.stored_bytes);
   fmt::print("grid4d {} x {} x {} x {} = {} cells ({} kernel, {} of {} lobes per plane computed, {} block{} per "
              "plane): rho_surf {:.3f} s ({} integrals), compute {:.3f} s, "
-             "compress+write {:.3f} s, grid {:.3f} s ({:.3g} cells/s, {:.1f} MB/s stored, {:.1f} MB/s raw), "
+             "compress+write {:.3f} s (storing {:.3f} s on the writer thread), grid {:.3f} s ({:.3g} cells/s, {:.1f} MB/s stored, {:.1f} MB/s raw), "
              "{:.1f} MB stored of {:.1f} MB raw, total {:.3f} s (r-tables {:.3f} s), {} threads, to {}\n",
              r.n_theta, r.n_phi, r.n_theta, r.n_phi, r.cells, r.fast_kernel ? "fast" : "general", r.lobes_computed,
              r.n_phi, r.blocks_per_plane, r.blocks_per_plane == 1 ? "" : "s", r.rho_seconds, r.rho_evaluations,
-             r.compute_seconds, r.write_seconds, r.grid_seconds, static_cast<double>(r.cells) / r.grid_seconds,
+             r.compute_seconds, r.write_seconds, r.store_seconds, r.grid_seconds, static_cast<double>(r.cells) / r.grid_seconds,
              mb / r.grid_seconds, 1e-6 * static_cast<double>(r.raw_bytes) / r.grid_seconds, mb,
              1e-6 * static_cast<double>(r.raw_bytes), r.total_seconds, r.rtable_seconds,
              r.ranks > 1 ? fmt::format("{} ranks x {}", r.ranks, r.threads) : std::to_string(r.threads), output);
   if (r.ranks > 1)
-    fmt::print("distributed: {} ranks, rank 0 received {:.1f} MB of encoded chunks, {:.3f} s in exchanges "
-               "(computing, waiting for the others and storing their blocks)\n",
-               r.ranks, 1e-6 * static_cast<double>(r.bytes_received), r.exchange_seconds);
+    fmt::print("distributed: {} ranks; rank 0: encode {:.3f} s, exchange {:.3f} s (transfers and waiting for the "
+               "slowest rank) ({:.1f} MB received from the other ranks)\n",
+               r.ranks, r.encode_seconds, r.exchange_seconds, 1e-6 * static_cast<double>(r.bytes_received));
   if (r.second_order)
     fmt::print("{}\n", format_field_summary(r.second_order_field, r.second_order_worst_relative_std_error));
 }

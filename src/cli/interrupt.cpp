@@ -53,7 +53,7 @@ std::string resume_command_line() {
   }
   if (!has_resume) out += " --resume";
   // A distributed run resumes with any number of ranks (docs/scaling.md).
-  if (g_ranks->distributed()) out = "mpirun -np N " + out + "   (any N)";
+  if (g_ranks->distributed()) out.insert(0, "mpirun -np N ").append("   (any N)");
   return out;
 }
 

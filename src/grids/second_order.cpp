@@ -10,6 +10,7 @@
 #include "grids/interrupt.h"
 #include "grids/second_order_cells.h"
 #include "model/geometry.h"
+#include "parallel/shared_map.h"
 #include "parallel/threads.h"
 
 namespace rb {
@@ -30,7 +31,7 @@ std::uint64_t second_order_stream(double alpha_deg, int cell) {
 // ---- rho_surf correction ----------------------------------------------------------------------------------
 
 SecondOrderAlbedoCurve::SecondOrderAlbedoCurve(const EmbrechtsModel& model, std::uint64_t seed, int nodes,
-                                               long paths, int threads) {
+                                               long paths, int threads, const RankGroup* ranks) {
   nodes = std::max(2, nodes);
   n_phi_ = model.slopes().is_isotropic() ? 1 : kAzimuths;
   const double amplitude = model.rough_amplitude();
@@ -40,11 +41,10 @@ SecondOrderAlbedoCurve::SecondOrderAlbedoCurve(const EmbrechtsModel& model, std:
   for (int k = 0; k < nodes; ++k) theta_deg_[k] = 90.0 * k / (nodes - 1);
   if (amplitude == 0.0) return;
   const WalkSurface surface = walk_surface_of(model);
-  const int nthreads = resolve_threads(threads);
   const int total = nodes * n_phi_;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
-  for (int c = 0; c < total; ++c) {
-    const int j = c / nodes, k = c % nodes;
+  std::vector<double> estimates(2 * static_cast<std::size_t>(total));  // (value, std error) per node
+  shared_map(ranks, total, 2, threads, estimates.data(), [&](long c, double* out) {
+    const int j = static_cast<int>(c) / nodes, k = static_cast<int>(c) % nodes;
     // cos exactly 0 at the last node: the walk's grazing limit.
     const double th = deg_to_rad(theta_deg_[k]), ph = deg_to_rad(180.0 * j / n_phi_);
     const double sin_t = k == nodes - 1 ? 1.0 : std::sin(th), cos_t = k == nodes - 1 ? 0.0 : std::cos(th);
@@ -52,8 +52,12 @@ SecondOrderAlbedoCurve::SecondOrderAlbedoCurve(const EmbrechtsModel& model, std:
     const Vec3 w_o{0.0, 0.0, 1.0};  // the albedo does not depend on w_o
     const std::uint64_t label = (std::uint64_t{1} << 62) + (static_cast<std::uint64_t>(j) << 20) + k;
     const OrderEstimate e = estimate_orders(surface, w_i, w_o, 2, CounterRng(seed, label), paths, WalkOptions{true});
-    value_[c] = amplitude * e.albedo[1];
-    std_error_[c] = amplitude * e.albedo_std_error[1];
+    out[0] = amplitude * e.albedo[1];
+    out[1] = amplitude * e.albedo_std_error[1];
+  });
+  for (int c = 0; c < total; ++c) {
+    value_[c] = estimates[2 * static_cast<std::size_t>(c)];
+    std_error_[c] = estimates[2 * static_cast<std::size_t>(c) + 1];
   }
 }
 

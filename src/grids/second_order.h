@@ -35,8 +35,9 @@ class SecondOrderAlbedoCurve {
   static constexpr int kAzimuths = 8;
   SecondOrderAlbedoCurve() = default;  // zero everywhere
   // Estimates a_2 at the nodes with `paths` paths each (streams 2^62 + 2^20 j + k of the seed), nodes in parallel.
-  // threads <= 0: OpenMP's default. nodes >= 2.
-  SecondOrderAlbedoCurve(const EmbrechtsModel& model, std::uint64_t seed, int nodes, long paths, int threads);
+  // threads <= 0: OpenMP's default. nodes >= 2. `ranks` share the nodes (collective; null: this process alone).
+  SecondOrderAlbedoCurve(const EmbrechtsModel& model, std::uint64_t seed, int nodes, long paths, int threads,
+                         const RankGroup* ranks = nullptr);
 
   // A a_2 at polar angle theta (radians, clamped to [0, pi/2]) and azimuth phi (radians; ignored for isotropic
   // slopes); 0 for a default-constructed curve.

@@ -10,6 +10,7 @@
 #include "integrate/rough_albedo_gaussian_kernel.h"
 #include "model/polynomial_rules.h"
 #include "model/geometry.h"
+#include "parallel/shared_map.h"
 #include "parallel/threads.h"
 
 namespace rb {
@@ -537,10 +538,15 @@ class RhoSurfTable::AzimuthRefinement {
   std::vector<Band> bands_;
 };
 
-RhoSurfTable::RhoSurfTable(const EmbrechtsModel& model, double tolerance, int threads)
-    : threads_(threads), alpha_s_(model.params().alpha_s), ior_(model.params().ior), tolerance_(tolerance) {
+RhoSurfTable::RhoSurfTable(const EmbrechtsModel& model, double tolerance, int threads, const RankGroup* ranks)
+    : threads_(threads), ranks_(ranks), alpha_s_(model.params().alpha_s), ior_(model.params().ior), tolerance_(tolerance) {
+  build(model);
+  ranks_ = nullptr;  // a copy of the table is used by one rank; the sharing ends with the construction
+}
+
+void RhoSurfTable::build(const EmbrechtsModel& model) {
   RoughAlbedoOptions opt;
-  opt.tolerance = 0.1 * tolerance;  // the quadrature must be well below the interpolation target
+  opt.tolerance = 0.1 * tolerance_;  // the quadrature must be well below the interpolation target
   if (model.rough_amplitude() == 0.0) {
     panels_.push_back(Panel{0.0, 0.5 * kPi, 0, {}});
     return;
@@ -607,12 +613,12 @@ void RhoSurfTable::build_panels_batch(const std::vector<std::function<double(dou
     std::vector<std::pair<int, int>> tasks;  // (pending index, node index)
     for (int k = 0; k < static_cast<int>(pending.size()); ++k)
       for (int j = pending[k].high ? 1 : 0; j <= n_hi; j += 2) tasks.emplace_back(k, j);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(resolve_threads(threads_))
-    for (int t = 0; t < static_cast<int>(tasks.size()); ++t) {
-      Pending& p = pending[tasks[t].first];
-      const int j = tasks[t].second;
-      p.f[j] = albedos[p.table](theta_at(p.a, p.b, j, n_hi));
-    }
+    std::vector<double> values(tasks.size());
+    shared_map(ranks_, static_cast<long>(tasks.size()), 1, threads_, values.data(), [&](long t, double* v) {
+      const Pending& p = pending[tasks[t].first];
+      *v = albedos[p.table](theta_at(p.a, p.b, tasks[t].second, n_hi));
+    });
+    for (std::size_t t = 0; t < tasks.size(); ++t) pending[tasks[t].first].f[tasks[t].second] = values[t];
     evaluations_ += static_cast<int>(tasks.size());
     std::vector<Pending> next;
     for (Pending& p : pending) {

@@ -12,6 +12,8 @@
 
 #include "model/embrechts.h"
 
+#include "parallel/ranks.h"
+
 namespace rb {
 
 struct RoughAlbedoOptions {
@@ -60,7 +62,9 @@ class RhoSurfTable {
  public:
   RhoSurfTable() = default;
   // threads <= 0: all cores (the albedo integrals are independent; the table does not depend on the count).
-  RhoSurfTable(const EmbrechtsModel& model, double tolerance = 1e-6, int threads = 0);
+  // `ranks` (parallel/ranks.h): the processes that share the integrals while the table is built (collective then;
+  // null: this one alone); every rank gets the same table.
+  RhoSurfTable(const EmbrechtsModel& model, double tolerance = 1e-6, int threads = 0, const RankGroup* ranks = nullptr);
 
   // rho_surf at polar angle theta (radians, clamped to [0, pi/2]).
   double operator()(double theta) const { return specular_(theta) + rough(theta); }
@@ -106,6 +110,8 @@ class RhoSurfTable {
                                     double phi);
   std::vector<Panel> panels_;
   int threads_ = 0;
+  const RankGroup* ranks_ = nullptr;  // while the constructor runs
+  void build(const EmbrechtsModel& model);
   // Anisotropic only: bands of theta (upper end in radians, increasing) with their (phi_j, theta table) sets.
   std::vector<std::pair<double, std::vector<std::pair<double, std::vector<Panel>>>>> azimuth_bands_;
   const std::vector<std::pair<double, std::vector<Panel>>>& band_tables(double theta) const;

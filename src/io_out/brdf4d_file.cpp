@@ -1,9 +1,15 @@
 #include "io_out/brdf4d_file.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <future>
+#include <exception>
+#include <thread>
+#include <mutex>
+#include <deque>
+#include <condition_variable>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -41,30 +47,101 @@ struct Brdf4DWriter::Impl {
   h5::Dataset theta_i, phi_i, theta_o, phi_o;
   h5::Dataset data[5];  // q, rough, volume, second_order, second_order_stderr
   int n_data = 3;       // 5 with second order
-  EncodedBlock sets[2];  // one block is encoded while the other is stored
-  int next_set = 0;
   std::size_t raw = 0, stored = 0;
+  double store_seconds = 0;
   std::unique_ptr<BackgroundSync> sync;  // durability while the planes are written (fd taken on the caller's thread)
   std::vector<std::uint32_t> plane_sum;  // per theta_i plane: the sum of its stored chunks' checksums
-  std::future<void> storing;  // the plane being stored (last member: destroyed, i.e. waited for, first)
 
-  void store(int set, hsize_t theta_i_index) {
+  // The blocks handed over and not yet stored, in order, served by one thread (HDF5 is not thread-safe): at most
+  // storage.queued_blocks wait; the caller encodes the next one meanwhile. Spent blocks are kept to encode into
+  // again (their buffers only grow).
+  struct Pending {
+    EncodedBlock block;
+    std::function<void(std::uint32_t)> after;
+  };
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::deque<Pending> queue;
+  std::vector<EncodedBlock> spare;
+  bool busy = false, closing = false;
+  std::exception_ptr failure;
+  std::thread thread;  // started with the first block
+
+  void store(const EncodedBlock& b) {
     std::size_t plane_bytes = 0;
-    const std::size_t np = axes.phi_deg.size(), lobe = axes.theta_deg.size() * np, nl = sets[set].lobes.size();
-    const std::vector<hsize_t>& lobes = sets[set].lobes;
+    const hsize_t theta_i_index = b.theta_i_index;
+    const std::size_t np = axes.phi_deg.size(), lobe = axes.theta_deg.size() * np, nl = b.lobes.size();
     for (std::size_t c = 0; c < n_data * nl; ++c) {
       const std::size_t k = c / nl, j = c % nl;
-      const EncodedChunk& ch = sets[set].chunks[c];
-      data[k].write_chunk({theta_i_index, lobes[j], 0, 0}, ch.filter_mask, ch.data(), ch.size());
-      plane_sum[theta_i_index] += brdf4d_chunk_checksum(static_cast<int>(k), lobes[j], ch.data(), ch.size());
+      const EncodedChunk& ch = b.chunks[c];
+      data[k].write_chunk({theta_i_index, b.lobes[j], 0, 0}, ch.filter_mask, ch.data(), ch.size());
+      plane_sum[theta_i_index] += brdf4d_chunk_checksum(static_cast<int>(k), b.lobes[j], ch.data(), ch.size());
       stored += ch.size();
       raw += lobe * sizeof(float);
       plane_bytes += ch.size();
     }
     sync->wrote(plane_bytes);
   }
+  void serve() {
+    std::unique_lock<std::mutex> lock(mutex);
+    for (;;) {
+      changed.wait(lock, [&] { return !queue.empty() || closing; });
+      if (queue.empty()) return;
+      Pending job = std::move(queue.front());
+      queue.pop_front();
+      busy = true;
+      const bool skip = failure != nullptr;  // after a failure nothing more is stored
+      lock.unlock();
+      std::exception_ptr error;
+      if (!skip) {
+        try {
+          const auto t0 = std::chrono::steady_clock::now();
+          store(job.block);
+          if (job.after) job.after(plane_sum[job.block.theta_i_index]);
+          store_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        } catch (...) {
+          error = std::current_exception();
+        }
+      }
+      lock.lock();
+      if (error && !failure) failure = error;
+      if (spare.size() < 2) spare.push_back(std::move(job.block));
+      busy = false;
+      changed.notify_all();
+    }
+  }
+  EncodedBlock take_spare() {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (spare.empty()) return {};
+    EncodedBlock b = std::move(spare.back());
+    spare.pop_back();
+    return b;
+  }
+  void push(EncodedBlock block, std::function<void(std::uint32_t)> after) {
+    std::unique_lock<std::mutex> lock(mutex);
+    const std::size_t depth = static_cast<std::size_t>(std::max(storage.queued_blocks, 1));
+    changed.wait(lock, [&] { return queue.size() + (busy ? 1 : 0) < depth || failure; });
+    if (failure) std::rethrow_exception(failure);
+    queue.push_back({std::move(block), std::move(after)});
+    if (!thread.joinable()) thread = std::thread([this] { serve(); });
+    changed.notify_all();
+  }
   void wait() {
-    if (storing.valid()) storing.get();  // rethrows a failure of the writer's thread
+    std::unique_lock<std::mutex> lock(mutex);
+    changed.wait(lock, [&] { return (queue.empty() && !busy) || !thread.joinable(); });
+    if (failure) {
+      std::exception_ptr f = failure;
+      failure = nullptr;  // reported once
+      std::rethrow_exception(f);
+    }
+  }
+  void stop() {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      closing = true;
+    }
+    changed.notify_all();
+    if (thread.joinable()) thread.join();
   }
 };
 
@@ -134,9 +211,9 @@ Brdf4DWriter::Brdf4DWriter(Reopen, const h5::Group& root, const Axes4D& axes, co
 }
 
 Brdf4DWriter::~Brdf4DWriter() {
-  // A plane still being stored (an exception unwinds past the writer) finishes before the datasets close; its
+  // The blocks still queued (an exception unwinds past the writer) are stored before the datasets close; their
   // failure, if any, is the lesser news.
-  if (impl_ && impl_->storing.valid()) impl_->storing.wait();
+  if (impl_) impl_->stop();
 }
 
 void encode_brdf4d_block(const Plane4D& plane, const Axes4D& axes, const Brdf4DStorage& storage, EncodedBlock& out) {
@@ -229,31 +306,16 @@ EncodedBlock EncodedBlock::parse(const std::string& s) {
 
 void Brdf4DWriter::write_plane(const Plane4D& plane, std::function<void(std::uint32_t)> after) {
   Impl& s = *impl_;
-  // The set the previous plane is not using: its last user, two planes back, was waited for.
-  const int set = s.next_set;
-  encode_brdf4d_block(plane, s.axes, s.storage, s.sets[set]);
-  s.wait();  // the previous plane is stored: its set is free, and its failure surfaces here
-  s.next_set = 1 - set;
-  const hsize_t index = plane.theta_i_index;
-  s.storing = std::async(std::launch::async, [&s, set, index, after = std::move(after)] {
-    s.store(set, index);
-    if (after) after(s.plane_sum[index]);
-  });
+  EncodedBlock block = s.take_spare();
+  encode_brdf4d_block(plane, s.axes, s.storage, block);
+  s.push(std::move(block), std::move(after));
 }
 
 void Brdf4DWriter::write_encoded(EncodedBlock block, std::function<void(std::uint32_t)> after) {
   Impl& s = *impl_;
   if (block.chunks.size() != block.lobes.size() * static_cast<std::size_t>(s.n_data))
     throw std::runtime_error("a 4D block whose chunks do not match its lobes");
-  s.wait();
-  const int set = s.next_set;
-  s.sets[set] = std::move(block);
-  s.next_set = 1 - set;
-  const hsize_t index = s.sets[set].theta_i_index;
-  s.storing = std::async(std::launch::async, [&s, set, index, after = std::move(after)] {
-    s.store(set, index);
-    if (after) after(s.plane_sum[index]);
-  });
+  s.push(std::move(block), std::move(after));
 }
 
 void Brdf4DWriter::wait() { impl_->wait(); }
@@ -342,5 +404,6 @@ std::uint32_t stored_plane_checksum(const h5::Group& root, const Axes4D& axes, h
 
 std::size_t Brdf4DWriter::raw_bytes() const { return impl_->raw; }
 std::size_t Brdf4DWriter::stored_bytes() const { return impl_->stored; }
+double Brdf4DWriter::store_seconds() const { return impl_->store_seconds; }
 
 }  // namespace rb

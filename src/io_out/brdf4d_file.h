@@ -13,9 +13,9 @@
 // Chunks are shuffled and deflated here, in parallel over the lobes of a plane (io_out/chunk_codec.h; zlib for levels
 // 2-9), and stored with H5Dwrite_chunk: HDF5's own filter pipeline is single-threaded and would be the
 // bottleneck. The bytes are exactly what HDF5's shuffle + deflate filters produce, so every HDF5 reader decodes
-// them. Storing runs on a thread of its own, one plane behind: while plane i is stored (and the kernel is asked
-// to make it durable, storage/background_sync.h), plane i + 1 is computed and encoded. The chunks are stored
-// in the same order as without that thread, so the file is the same byte for byte.
+// them. Storing runs on a thread of its own, queued_blocks blocks behind at most: while plane i is stored (and the
+// kernel is asked to make it durable, storage/background_sync.h), plane i + 1 is computed and encoded. The chunks
+// are stored in the order they are handed over; their place in the file is their own.
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -35,6 +35,9 @@ struct Brdf4DStorage {
   int threads = 0;        // compression threads (<= 0: OpenMP's default)
   // Also /brdf4d/terms/second_order and second_order_stderr (every plane then brings Plane4D::second_order).
   bool second_order = false;
+  // Blocks that may wait to be stored while the next one is encoded (memory: one block each). 1 for a single
+  // process; rank 0 of a distributed run takes a block from every rank per exchange.
+  int queued_blocks = 1;
 };
 
 // One block of a theta_i plane with its chunks encoded (no HDF5 involved): what Brdf4DWriter stores, and what a
@@ -89,6 +92,7 @@ class Brdf4DWriter {
 
   std::size_t raw_bytes() const;     // float32 bytes of the written cells (all three datasets)
   std::size_t stored_bytes() const;  // bytes after compression
+  double store_seconds() const;      // the writer's thread storing chunks and running `after`
 
  private:
   struct Impl;

@@ -191,8 +191,10 @@ void stream_to_writer(Brdf4DWriter& writer, PlaneRecords& rec, CheckpointFile* c
   if (shared) {
     rep.planes_resumed = shared->planes_stored_before();
     rep.exchange_seconds = shared->exchange_seconds();
+    rep.encode_seconds = shared->encode_seconds();
     rep.bytes_received = shared->bytes_received();
   }
+  rep.store_seconds = writer.store_seconds();
   rep.raw_bytes = writer.raw_bytes();
   rep.stored_bytes = writer.stored_bytes();
   rep.grid_seconds = since(tg);
@@ -232,12 +234,13 @@ JobResult rtables_of_job(const Scene& scene, const Scene& scene_in, CheckpointFi
                          const ProgressFn& progress, const CheckpointRequest& checkpoint, const RankGroup& ranks) {
   JobResult job;
   if (recorded) {
-    job = prepare_job(scene);
+    job = prepare_job(scene, &ranks);
     const std::string effects = ranks.broadcast(cp ? cp->state().read_string_attribute("effects") : std::string());
     job.effects = nlohmann::json::parse(effects).get<std::vector<std::string>>();
     if (grid4d_has_second_order(job, scene)) {  // the energy correction of the planes: the same curve again
       const SecondOrderSettings& so = scene.second_order;
-      job.rho_surf_second_order = SecondOrderAlbedoCurve(*job.model, so.seed, so.rho_nodes, so.rho_paths, job.threads);
+      job.rho_surf_second_order =
+          SecondOrderAlbedoCurve(*job.model, so.seed, so.rho_nodes, so.rho_paths, job.threads, &ranks);
     }
     return job;
   }
@@ -269,7 +272,9 @@ Grid4DJobReport run_grid4d_to_file(const Scene& scene_in, const std::string& pat
   rep.n_phi = axes.phi_deg.size();
   rep.cells = axes.cells();
   rep.ranks = ranks.size();
-  const Brdf4DStorage storage{deflate_level, scene.threads, grid_wants_second_order(scene)};
+  // Rank 0 takes a block from every rank per exchange: they queue for its writer thread instead of holding up
+  // the exchange.
+  const Brdf4DStorage storage{deflate_level, scene.threads, grid_wants_second_order(scene), ranks.size() + 1};
   // A distributed run always builds its file in a checkpoint (rank 0's): a lost rank must not lose the others'.
   const bool checkpointed = checkpoint.enabled || ranks.distributed();
 

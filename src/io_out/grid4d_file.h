@@ -42,7 +42,9 @@ struct Grid4DJobReport {
   // A distributed run (parallel/ranks.h): the ranks, the time in the exchanges of planes, the encoded bytes rank 0
   // received.
   int ranks = 1;
-  double exchange_seconds = 0;
+  double exchange_seconds = 0;  // rank 0 in the exchanges: transfers, and waiting for the slowest rank
+  double encode_seconds = 0;    // rank 0 encoding its own blocks
+  double store_seconds = 0;     // rank 0's writer thread storing every rank's chunks (beside the computation)
   std::size_t bytes_received = 0;
 };
 

@@ -28,13 +28,16 @@ SharedGrid4DSink::SharedGrid4DSink(const RankGroup& ranks, const Axes4D& axes, c
 }
 
 void SharedGrid4DSink::write(const Plane4D& block) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string message;
   if (local_) {
-    local_->write(block);
-    exchange({}, block.last_of_plane, false);
-    return;
+    local_->write(block);  // encoded here, stored on the writer's thread
+  } else {
+    encode_brdf4d_block(block, axes_, storage_, buffer_);
+    message = buffer_.serialise();
   }
-  encode_brdf4d_block(block, axes_, storage_, buffer_);
-  exchange(buffer_.serialise(), block.last_of_plane, false);
+  encode_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  exchange(message, block.last_of_plane, false);
 }
 
 void SharedGrid4DSink::exchange(const std::string& message, bool at_plane_end, bool finished) {

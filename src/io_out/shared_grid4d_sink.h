@@ -35,7 +35,8 @@ class SharedGrid4DSink final : public Grid4DSink {
   void done() override;
   const std::atomic<bool>* agreed_stop() const override { return &stop_now_; }
   std::size_t planes_stored_before() const { return stored_before_; }
-  double exchange_seconds() const { return exchange_seconds_; }
+  double exchange_seconds() const { return exchange_seconds_; }  // in the exchanges (waits included)
+  double encode_seconds() const { return encode_seconds_; }      // encoding this rank's blocks
   std::size_t bytes_received() const { return bytes_received_; }
 
  private:
@@ -52,7 +53,7 @@ class SharedGrid4DSink final : public Grid4DSink {
   bool stop_agreed_ = false;
   bool all_done_ = false;
   std::atomic<bool> stop_now_{false};
-  double exchange_seconds_ = 0;
+  double exchange_seconds_ = 0, encode_seconds_ = 0;
   std::size_t bytes_received_ = 0;
 };
 

@@ -17,13 +17,13 @@ void run_on_root_shared(const RankGroup& ranks, const std::function<void()>& on_
       on_root();
     } catch (const CheckpointConflict& e) {
       failure = std::current_exception();
-      outcome = std::string("c") + e.what();
+      outcome.assign(1, 'c').append(e.what());
     } catch (const Interrupted& e) {
       failure = std::current_exception();
-      outcome = std::string("i") + e.what();
+      outcome.assign(1, 'i').append(e.what());
     } catch (const std::exception& e) {
       failure = std::current_exception();
-      outcome = std::string("e") + e.what();
+      outcome.assign(1, 'e').append(e.what());
     }
   }
   if (!ranks.distributed()) {

@@ -20,7 +20,8 @@ RTable rtable_with_second_order(const Scene& scene, JobResult& out, double angle
     const auto t0 = std::chrono::steady_clock::now();
     const SecondOrderSettings& so = scene.second_order;
     // The albedo of order 2 corrects rho_surf in the volume term and bounds the term's energy (SecondOrderEnergy).
-    out.rho_surf_second_order = SecondOrderAlbedoCurve(*out.model, so.seed, so.rho_nodes, so.rho_paths, out.threads);
+    out.rho_surf_second_order =
+        SecondOrderAlbedoCurve(*out.model, so.seed, so.rho_nodes, so.rho_paths, out.threads, ck.ranks);
     out.rho_surf_second_order_seconds = seconds_since(t0);
     out.effects.push_back("second_order");
   }
@@ -30,7 +31,8 @@ RTable rtable_with_second_order(const Scene& scene, JobResult& out, double angle
 void add_second_order_to_grid(const Scene& scene, JobResult& out, const SecondOrderCheckpoint& ck) {
   if (out.rho_surf_second_order.values().empty()) {
     const SecondOrderSettings& so = scene.second_order;
-    out.rho_surf_second_order = SecondOrderAlbedoCurve(*out.model, so.seed, so.rho_nodes, so.rho_paths, out.threads);
+    out.rho_surf_second_order =
+        SecondOrderAlbedoCurve(*out.model, so.seed, so.rho_nodes, so.rho_paths, out.threads, ck.ranks);
   }
   if (std::find(out.effects.begin(), out.effects.end(), "second_order") == out.effects.end())
     out.effects.push_back("second_order");
@@ -55,7 +57,7 @@ void mark_second_order_outputs(std::vector<std::string>& effects, bool grid_has_
 
 bool job_has_checkpoint_units(const Scene& scene) { return scene.second_order.enabled; }
 
-JobResult prepare_job(const Scene& scene) {
+JobResult prepare_job(const Scene& scene, const RankGroup* ranks) {
   JobResult out;
   out.threads = resolve_threads(scene.threads);
   out.model = make_model(scene);
@@ -64,7 +66,7 @@ JobResult prepare_job(const Scene& scene) {
   // there is no volume term (the dense grid, which reads rho_surf regardless, is refused for them).
   // A spectral n or k builds its own tables per wavelength (plan/spectral_job.h): the averaged index has no use.
   if (job_builds_rho_surf_table(scene, *out.model))
-    out.rho_surf = RhoSurfTable(*out.model, scene.tolerance, out.threads);
+    out.rho_surf = RhoSurfTable(*out.model, scene.tolerance, out.threads, ranks);
   out.rho_surf_seconds = seconds_since(t0);
   return out;
 }
@@ -80,7 +82,7 @@ JobResult run_job(const Scene& scene, const ProgressFn& progress, const JobCheck
     throw SceneError("outputs.brdf: the BRDF grid is not available with a spectral surface.n or surface.k (allowed: "
                      "outputs.rtable, or scalar n and k)");
   if (progress) progress("rho_surf", 0.0);
-  JobResult out = prepare_job(scene);
+  JobResult out = prepare_job(scene, checkpoint.ranks);
   const bool have_rho = job_builds_rho_surf_table(scene, *out.model);
   check_stop("after the rho_surf table");
   {

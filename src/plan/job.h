@@ -62,7 +62,8 @@ bool job_has_checkpoint_units(const Scene& scene);
 
 // What run_job builds before its tables: the thread count, the model and the rho_surf table (deterministic: a job
 // whose r-tables come from a checkpoint rebuilds them and continues exactly as an uninterrupted one).
-JobResult prepare_job(const Scene& scene);
+// `ranks` share the rho_surf table's integrals (collective; null: this process alone).
+JobResult prepare_job(const Scene& scene, const RankGroup* ranks = nullptr);
 
 // The observation angles of the job's r-tables, in the order of JobResult::rtables, are rtable_angles(scene).
 
