@@ -109,6 +109,7 @@ if(NOT ROADBRDF_GIT_COMMIT)
 endif()
 configure_file(src/version.h.in ${CMAKE_BINARY_DIR}/generated/version.h @ONLY)
 file(READ ${CMAKE_SOURCE_DIR}/schemas/scene.schema.json SCENE_SCHEMA_TEXT)
+file(READ ${CMAKE_SOURCE_DIR}/schemas/atlas.schema.json ATLAS_SCHEMA_TEXT)
 configure_file(src/scene/schema_text.h.in ${CMAKE_BINARY_DIR}/generated/schema_text.h @ONLY)
 file(READ ${CMAKE_SOURCE_DIR}/schemas/output-layout.json OUTPUT_LAYOUT_TEXT)
 configure_file(src/io_in/layout_text.h.in ${CMAKE_BINARY_DIR}/generated/layout_text.h @ONLY)
@@ -123,6 +124,7 @@ file(READ ${CMAKE_SOURCE_DIR}/schemas/road-luminance-layout.json LUMINANCE_LAYOU
 file(READ ${CMAKE_SOURCE_DIR}/schemas/measured-rtable-layout.json MEASURED_RTABLE_LAYOUT_TEXT)
 configure_file(src/io_in/road_schema_text.h.in ${CMAKE_BINARY_DIR}/generated/road_schema_text.h @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/schemas/scene.schema.json
+             ${CMAKE_SOURCE_DIR}/schemas/atlas.schema.json
              ${CMAKE_SOURCE_DIR}/schemas/output-layout.json ${CMAKE_SOURCE_DIR}/schemas/road.schema.json
              ${CMAKE_SOURCE_DIR}/schemas/road-luminance-layout.json ${CMAKE_SOURCE_DIR}/schemas/measured-rtable-layout.json
              ${CMAKE_SOURCE_DIR}/tables/second-order-size.csv)

@@ -51,6 +51,8 @@ int main(int argc, char** argv) {
   add("compare", "compare two r-tables cell by cell, by Q0, Qd, S1, S2, classes and (--road) road luminance",
       add_compare_command);
   add("plot", "draw an r-table, a fit, a 4D grid slice or a luminance file as PNG (matplotlib)", add_plot_command);
+  add("atlas", "tables of a surface over a grid of its parameters (HDF5; resumable)", add_atlas_command);
+  add("classify", "where the R/N/C classes lie in an atlas's parameters", add_classify_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -21,5 +21,7 @@ Action add_accuracy_command(CLI::App& app);
 Action add_luminance_command(CLI::App& app);
 Action add_compare_command(CLI::App& app);
 Action add_plot_command(CLI::App& app);
+Action add_atlas_command(CLI::App& app);
+Action add_classify_command(CLI::App& app);
 
 }  // namespace rb::cli

@@ -1,7 +1,11 @@
 #include "io_in/result_summary.h"
 
+#include <algorithm>
+#include <tuple>
+
 #include <fmt/format.h>
 
+#include "io_in/atlas_h5.h"
 #include "io_in/layout_check.h"
 #include "io_in/rtable_formats.h"
 #include "storage/hdf5.h"
@@ -87,6 +91,26 @@ void describe_surface(const h5::Group& root, std::string& out) {
              s.read_double_attribute("n"), s.read_double_attribute("k"), s.read_double_attribute("s"),
              s.read_double_attribute("alpha_s"), s.read_double_attribute("alpha_sc"), s.read_double_attribute("alpha_v"),
              printable(s.read_string_attribute("slope_distribution")), printable(s.read_string_attribute("shadowing")));
+}
+
+// An atlas: its axes, what it stores, how many entries fall in each class (roadbrdf classify says where).
+void describe_atlas(const std::string& path, std::string& out) {
+  const AtlasData a = read_atlas_h5(path);
+  out += fmt::format("  atlas '{}': {} entries over {} axes (the surface above is the base the axes change)\n",
+                     printable(a.name), a.entries, a.axes.size());
+  for (const AtlasAxisData& axis : a.axes)
+    out += fmt::format("    {}: {} values, {:g} .. {:g}\n", printable(axis.name), axis.values.size(), axis.values.front(),
+                       axis.values.back());
+  if (a.observation_angle_deg) out += fmt::format("    observation angle {:g} deg\n", *a.observation_angle_deg);
+  for (auto [system, classes, top] : {std::tuple{"R", &a.class_R, 4}, {"N", &a.class_N, 4}, {"C", &a.class_C, 2}}) {
+    if (classes->empty()) continue;
+    std::string counts;
+    for (int c = 1; c <= top; ++c)
+      counts += fmt::format("{}{}{} {}", counts.empty() ? "" : ", ", system, c,
+                            std::count(classes->begin(), classes->end(), c));
+    out += fmt::format("    classes {}\n", counts);
+  }
+  if (a.has_rtable) out += "    r-tables stored (/atlas/rtable)\n";
 }
 
 void describe_rtable(const h5::Group& root, std::string& out) {
@@ -191,6 +215,7 @@ std::string describe_result_file(const std::string& path) {
   describe_provenance(root, out);
   describe_surface(root, out);
   if (root.exists("rtable")) describe_rtable(root, out);
+  if (root.exists("atlas")) describe_atlas(path, out);
   describe_grids(root, out);
   return out;
 }
