@@ -91,9 +91,11 @@ class Checker {
       const h5::Group group = root.open_group(path);
       for (const json& attribute_spec : group_spec.value("attributes", json::array()))
         guarded(path, [&] { check_attribute(group, path, attribute_spec); });
+      axes_.clear();
+      if (group_spec.contains("axes")) guarded(path, [&] { read_axes(root, group, path, group_spec["axes"]); });
       for (const json& dataset_spec : group_spec.value("datasets", json::array())) {
         const std::string dataset_path = join_path(path, dataset_spec.at("name").get<std::string>());
-        guarded(dataset_path, [&] { check_dataset(root, dataset_path, dataset_spec); });
+        guarded(dataset_path, [&] { check_dataset(root, dataset_path, with_axes(dataset_spec)); });
       }
     }
     return violations_;
@@ -101,6 +103,62 @@ class Checker {
 
  private:
   void add(const std::string& path, const std::string& message) { violations_.push_back(path + ": " + message); }
+
+  // 'axes': the group's string attribute `attribute` lists (as JSON) the names of its axes, 1 to `max` 1-D float64
+  // datasets of the group that are dimension scales, finite and strictly increasing.
+  void read_axes(const h5::Group& root, const h5::Group& group, const std::string& path, const json& rule) {
+    const std::string attribute = rule.at("attribute").get<std::string>();
+    const std::size_t max_axes = rule.value("max", 8);
+    if (!group.has_attribute(attribute) || group.attribute_dtype(attribute) != "string") {
+      add(path, "missing string attribute '" + attribute + "' (the names of its axes)");
+      return;
+    }
+    const json names = json::parse(group.read_string_attribute(attribute), nullptr, false);
+    if (!names.is_array() || names.empty() || names.size() > max_axes ||
+        !std::all_of(names.begin(), names.end(), [](const json& n) { return n.is_string(); })) {
+      add(path, "attribute '" + attribute + "' is not a JSON list of 1 to " + std::to_string(max_axes) + " names");
+      return;
+    }
+    for (const json& n : names) {
+      const std::string name = n.get<std::string>();
+      const std::string axis_path = join_path(path, name);
+      if (name.empty() || name.find('/') != std::string::npos ||
+          group.object_type(name) != h5::ObjectType::dataset) {
+        add(path, "axis '" + name + "' is not a dataset of the group");
+        axes_.clear();
+        return;
+      }
+      const h5::Dataset d = group.open_dataset(name);
+      const std::vector<hsize_t> shape = d.shape();
+      if (shape.size() != 1 || d.dtype() != "float64" || !h5::is_scale(d)) {
+        add(axis_path, "an axis must be a 1-D float64 dimension scale");
+        axes_.clear();
+        return;
+      }
+      json axis_spec = {{"name", name}, {"dtype", "float64"}, {"shape", {shape[0]}}, {"strictly_increasing", true}};
+      check_dataset(root, axis_path, axis_spec);
+      axes_.push_back({name, shape[0]});
+    }
+  }
+
+  // A dataset spec with the entry "*axes" of its shape and dimension_scales replaced by the group's axes.
+  json with_axes(const json& spec) const {
+    json out = spec;
+    for (const char* key : {"shape", "dimension_scales"}) {
+      if (!spec.contains(key)) continue;
+      json list = json::array();
+      for (const json& entry : spec[key]) {
+        if (entry.is_string() && entry.get<std::string>() == "*axes") {
+          for (const auto& [name, length] : axes_)
+            list.push_back(std::string(key) == "shape" ? json(length) : json(name));
+        } else {
+          list.push_back(entry);
+        }
+      }
+      out[key] = list;
+    }
+    return out;
+  }
 
   // An HDF5 failure while checking one object is a violation of that object, not the end of the check.
   void guarded(const std::string& path, const std::function<void()>& check) {
@@ -352,6 +410,7 @@ class Checker {
   }
 
   const json& layout_;
+  std::vector<std::pair<std::string, hsize_t>> axes_;  // the current group's axes ('axes' rule)
   h5::File file_;
   std::vector<std::string> violations_;
   std::map<std::string, long long> dim_min_;

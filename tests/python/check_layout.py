@@ -69,6 +69,7 @@ class _Checker:
         self.dim_value = {}
         self.dim_source = {}
         self.violations = []
+        self.axes = []
 
     def add(self, path, message):
         self.violations.append("%s: %s" % (path, message))
@@ -100,10 +101,62 @@ class _Checker:
             group = f[path]
             for attribute_spec in group_spec.get("attributes", []):
                 self._guarded(path, self.check_attribute, group, path, attribute_spec)
+            self.axes = []
+            if "axes" in group_spec:
+                self._guarded(path, self.read_axes, f, group, path, group_spec["axes"])
             for dataset_spec in group_spec.get("datasets", []):
                 dataset_path = _join(path, dataset_spec["name"])
-                self._guarded(dataset_path, self.check_dataset, f, dataset_path, dataset_spec)
+                self._guarded(dataset_path, self.check_dataset, f, dataset_path, self.with_axes(dataset_spec))
         return self.violations
+
+    def read_axes(self, f, group, path, rule):
+        """'axes': the group's string attribute names (JSON list) its axes: 1-D float64 dimension scales of the
+        group, finite and strictly increasing."""
+        attribute = rule["attribute"]
+        max_axes = int(rule.get("max", 8))
+        if attribute not in group.attrs or h5py.check_string_dtype(group.attrs.get_id(attribute).dtype) is None:
+            self.add(path, "missing string attribute '%s' (the names of its axes)" % attribute)
+            return
+        value = group.attrs[attribute]
+        if isinstance(value, (bytes, np.bytes_)):
+            value = bytes(value).decode("utf-8")
+        try:
+            names = json.loads(str(value))
+        except ValueError:
+            names = None
+        if not isinstance(names, list) or not names or len(names) > max_axes or \
+                not all(isinstance(n, str) for n in names):
+            self.add(path, "attribute '%s' is not a JSON list of 1 to %d names" % (attribute, max_axes))
+            return
+        axes = []
+        for name in names:
+            axis_path = _join(path, name)
+            if not name or "/" in name or self._kind(f, axis_path) != "dataset":
+                self.add(path, "axis '%s' is not a dataset of the group" % name)
+                return
+            d = f[axis_path]
+            if d.ndim != 1 or _dtype_name(d.dtype) != "float64" or not h5py.h5ds.is_scale(d.id):
+                self.add(axis_path, "an axis must be a 1-D float64 dimension scale")
+                return
+            self.check_dataset(f, axis_path, {"name": name, "dtype": "float64", "shape": [int(d.shape[0])],
+                                              "strictly_increasing": True})
+            axes.append((name, int(d.shape[0])))
+        self.axes = axes
+
+    def with_axes(self, spec):
+        """The dataset spec with the entry "*axes" of its shape and dimension_scales replaced by the group's axes."""
+        out = dict(spec)
+        for key in ("shape", "dimension_scales"):
+            if key not in spec:
+                continue
+            expanded = []
+            for entry in spec[key]:
+                if entry == "*axes":
+                    expanded.extend(length if key == "shape" else name for name, length in self.axes)
+                else:
+                    expanded.append(entry)
+            out[key] = expanded
+        return out
 
     def _guarded(self, path, check, *args):
         try:
