@@ -22,6 +22,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "cli/atlas_starts.h"
 #include "cli/commands.h"
 #include "cli/common.h"
 #include "cli/validators.h"
@@ -45,7 +46,7 @@ namespace {
 
 struct FitCliOptions {
   std::string table, output, residual = "log", loss = "none", model = "gaussian", scene_out, rtables_out,
-      shadowing = "embrechts_eq4", volume = "lambertian", format;
+      shadowing = "embrechts_eq4", volume = "lambertian", format, atlas;
   double loss_scale = 0.1, smoothness = -1.0, weight_s1 = 0.0, weight_q0 = 0.0;
   std::vector<double> alphas;  // empty: every angle of the file (text formats: 1 deg)
   std::vector<double> index_prior;  // empty or (mean, sigma)
@@ -88,6 +89,8 @@ void add_fit_options(CLI::App& app, FitCliOptions& opt) {
       ->check(finite_range(1e-12, 1e12));
   app.add_option("--shadowing", opt.shadowing, "combination of the two shadowing factors (default embrechts_eq4)")
       ->check(CLI::IsMember({"embrechts_eq4", "smith_uncorrelated", "smith_height_correlated"}));
+  app.add_option("--atlas", opt.atlas, "start from the entries of this atlas (roadbrdf atlas) nearest the table instead of "
+                                       "the fixed pre-scan grid (Gaussian slopes, Lambertian volume)")->check(non_empty_path());
   app.add_option("--starts", opt.starts, "number of refined starting points (default 3)")->check(CLI::Range(1, 64));
   app.add_option("--threads", opt.threads, "threads for the model evaluations (default 2; results do not depend on it)")
       ->check(CLI::Range(1, 1024));
@@ -273,8 +276,18 @@ int run_fit(const FitCliOptions& opt) {
   if (!opt.scene_out.empty()) require_writable_output(opt.scene_out);
   for (double a : opt.scene_alphas)
     if (!(a > 0.0 && a < 90.0)) throw BadInput(fmt::format("--scene-alpha {} is out of range: allowed (0, 90)", a));
-  const FitOptions fo = fit_options_of(opt);
+  FitOptions fo = fit_options_of(opt);
   const std::vector<MeasuredTable> tables = measured_tables(opt);
+  if (!opt.atlas.empty()) {
+    if (opt.model != "gaussian" || opt.volume != "lambertian")
+      throw BadInput("--atlas: starts a fit of --model gaussian with --volume lambertian only");
+    const AtlasStarts near = nearest_atlas_entries(opt.atlas, tables, fo.shadowing, static_cast<std::size_t>(opt.starts));
+    for (const AtlasStart& a : near.starts) fo.start_points.push_back({a.n, a.f, a.alpha_v, a.s});
+    if (!opt.markdown_row)
+      fmt::print("starts: the {} of {} atlas parameter sets nearest the table by {} (rms log distance {:.3f} .. {:.3f})\n",
+                 near.starts.size(), near.candidates, near.measure, near.starts.front().distance,
+                 near.starts.back().distance);
+  }
   FitResult fit;
   try {
     fit = fit_rtables(tables, fo);

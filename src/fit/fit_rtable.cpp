@@ -84,6 +84,26 @@ std::vector<Candidate> prescan(const Problem& p, const std::vector<std::vector<d
   return sorted;
 }
 
+// The caller's starting points in place of the pre-scan: each clamped into the bounds, in increasing cost (ties in
+// the given order).
+std::vector<Candidate> given_starts(const Problem& p, const std::vector<FitStartPoint>& points, FitResult& res) {
+  std::vector<Candidate> cand(points.size());
+#pragma omp parallel for schedule(dynamic) num_threads(std::max(1, p.options.threads))
+  for (int c = 0; c < static_cast<int>(points.size()); ++c) {
+    const FitStartPoint& q = points[static_cast<std::size_t>(c)];
+    std::vector<double> x(p.n_params(), 0.0);
+    x[Problem::kN] = q.n;
+    x[Problem::kF] = q.f;
+    x[Problem::kAlphaV] = q.alpha_v;
+    x[p.slope_offset()] = std::log(q.s);
+    for (std::size_t j = 0; j < x.size(); ++j) x[j] = std::clamp(x[j], p.lower(j), p.upper(j));
+    cand[static_cast<std::size_t>(c)] = {x, fit_detail::plain_cost(p, fit_detail::terms_of(p, x.data()), x.data())};
+  }
+  res.model_evaluations += static_cast<int>(points.size());
+  std::stable_sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) { return a.cost < b.cost; });
+  return cand;
+}
+
 // The Cartesian product of the slope model's pre-scan axes (first axis fastest).
 std::vector<std::vector<double>> cartesian(const std::vector<std::vector<double>>& axes) {
   std::size_t count = 1;
@@ -225,7 +245,11 @@ Solution fit_parametric(const std::vector<MeasuredTable>& tables, const FitOptio
   Solution s;
   s.slopes = parametric_slope_model(options.slope_model);
   s.problem = new_problem(tables, options, *s.slopes);
-  const std::vector<Candidate> cand = prescan(*s.problem, cartesian(s.slopes->prescan_axes()), res);
+  if (!options.start_points.empty() && (options.slope_model != "gaussian" || s.problem->rough_diffuse))
+    throw std::invalid_argument("given starting points (an atlas) apply to Gaussian slopes with a Lambertian volume only");
+  const std::vector<Candidate> cand = options.start_points.empty()
+                                          ? prescan(*s.problem, cartesian(s.slopes->prescan_axes()), res)
+                                          : given_starts(*s.problem, options.start_points, res);
   s.refined = refine(*s.problem, cand, options.starts, res);
   s.complexity = complexity(*s.problem, *s.refined.x, s.refined.held, &res.model_evaluations);
   return s;
@@ -601,6 +625,8 @@ FitResult fit_rtables(const std::vector<MeasuredTable>& tables, const FitOptions
   FitResult res;
   res.options = options;
   res.slope_model = options.slope_model;
+  if (!options.start_points.empty() && options.slope_model != "gaussian")
+    throw std::invalid_argument("given starting points (an atlas) apply to Gaussian slopes with a Lambertian volume only");
   Solution best = options.slope_model == "tabulated" ? fit_learned(tables, options, res)
                                                      : fit_parametric(tables, options, res);
   set_parameters(best, res);

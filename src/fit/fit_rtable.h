@@ -30,6 +30,12 @@ std::vector<std::string> fit_slope_model_names();
 // Throws std::invalid_argument (listing the valid names) for an unknown name.
 void check_fit_slope_model(const std::string& name);
 
+// A starting point given by the caller in place of the pre-scan (e.g. an atlas entry near the measured table):
+// Gaussian slopes of roughness s, f = alpha_sc / alpha_sc_ref, a Lambertian volume term.
+struct FitStartPoint {
+  double n = 1.5, f = 1.0, alpha_v = 0.1, s = 1.0;
+};
+
 struct FitOptions {
   FitResidual residual = FitResidual::log_r;
   FitLoss loss = FitLoss::none;
@@ -52,6 +58,9 @@ struct FitOptions {
   int holdout_offset = 1;
   double albedo_tolerance = 1e-4;       // relative accuracy of the rough albedo during the fit
   int starts = 3;                       // refined starting points (best of the pre-scan grid)
+  // Non-empty: these points (clamped to the bounds, in increasing cost) replace the pre-scan grid; the best
+  // `starts` of them are refined. Only with slope_model "gaussian" and a Lambertian volume (std::invalid_argument).
+  std::vector<FitStartPoint> start_points;
   int max_iterations = 100;             // per start
   int threads = 1;                      // threads for the model evaluations (results do not depend on it)
 };
