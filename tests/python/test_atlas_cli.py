@@ -125,6 +125,32 @@ with h5py.File(a1, "r") as f:
     s1_file = g["S1"][()]
     q0_file = g["Q0"][()]
 
+# (c') the layout's 'axes' rule: each defect is found by both checkers (check_layout.py and info's C++ one)
+def detach(f):
+    d = f["atlas/S1"]
+    d.dims[1].detach_scale(f["atlas/n"])
+
+
+def unsort(f):
+    d = f["atlas/s"]
+    d[0] = 2.0
+
+
+def rename(f):
+    f["atlas"].attrs["axes"] = json.dumps(["s", "n", "alpha_sc_fraction", "nothing"])
+
+
+for name, mutate, expected in [("detached", detach, "/atlas/S1"), ("unsorted", unsort, "strictly increasing"),
+                               ("renamed", rename, "nothing")]:
+    copy = os.path.join(tmp, name + ".h5")
+    shutil.copy(a1, copy)
+    with h5py.File(copy, "a") as f:
+        mutate(f)
+    found = check_layout(copy, harness.load_layout(source))
+    check(any(expected in v for v in found), "%s: check_layout.py reports %s: %s" % (name, expected, found[:3]))
+    p = harness.run([binary, "info", copy])
+    check(p.returncode == 2 and expected in p.stderr, "%s: info reports %s: %s" % (name, expected, p.stderr[:300]))
+
 # (d) threads
 p2 = harness.run([binary, "atlas", spec_path, "-o", a2, "--threads", "2", "--quiet"])
 check(p2.returncode == 0, "atlas on 2 threads: %s" % p2.stderr)

@@ -4,7 +4,7 @@ effect plan (a JSON object naming every effect), the scene as run (valid JSON th
 scene), and passes the layout check (schemas/output-layout.json, checked by check_layout.py, a reader of its own).
 
 Kinds: rtable (first order; second order, built in a checkpoint; spectral alpha_v), grid (3D; 3D with second
-order; 4D), plane, fit (-o FIT.h5 and --rtables-out).
+order; 4D), plane, fit (-o FIT.h5 and --rtables-out), atlas.
 
 usage: test_every_file_kind.py ROADBRDF_BINARY SOURCE_DIR
 """
@@ -28,6 +28,14 @@ def scene(tmp, name, **parts):
     path = os.path.join(tmp, name + ".json")
     with open(path, "w") as f:
         json.dump(dict({"name": name, "surface": SURFACE}, **parts), f)
+    return path
+
+
+def atlas_spec(tmp):
+    path = os.path.join(tmp, "atlas.json")
+    with open(path, "w") as f:
+        json.dump({"scene": {"name": "atlas", "surface": SURFACE}, "axes": {"s": [0.5, 1.0], "n": [1.4, 1.6]},
+                   "store": ["rtable", "Q0", "Qd", "S1", "S2", "classes", "rho_surf"]}, f)
     return path
 
 
@@ -74,6 +82,7 @@ def main():
                                       "--quiet", "-o", out("g3so")], ["rtable", "brdf"]),
             ("grid 4d", [binary, "grid", scene(tmp, "g4", outputs={"brdf": {"theta_step_deg": 15, "phi_step_deg": 30}}),
                          "--4d", "--quiet", "-o", out("g4")], ["rtable", "brdf4d"]),
+            ("atlas", [binary, "atlas", atlas_spec(tmp), "--quiet", "-o", out("atlas")], ["atlas"]),
             ("plane", [binary, "plane", "--s", "1", "--n", "1.5", "--theta1", "60", "--step", "30", "--max-paths",
                        "4096", "--quiet", "-o", out("plane")], ["plane"]),
         ]
