@@ -11,7 +11,7 @@ Usage (ctest): test_atlas_cli.py ROADBRDF_BINARY SOURCE_DIR
 (f) classify --csv gives the classes computed here from S1 = r(0, 2)/r(0, 0) of the stored r-tables with the
     thresholds of docs/conventions.md; classify prints one table per system;
 (g) a run stopped by SIGINT (exit 130, no file, a checkpoint) is refused without --resume and completed with it,
-    with datasets equal to those of an uninterrupted run.
+    with datasets equal to those of an uninterrupted run; the same after SIGKILL.
 """
 import json
 import os
@@ -227,6 +227,21 @@ resumed = int(p.stdout.split("computed, ")[1].split(" resumed")[0]) if "computed
 check(0 < resumed < 600, "some entries came from the checkpoint (%d)" % resumed)
 check(not os.path.exists(out + ".partial"), "the checkpoint is gone")
 check(datasets(out) == datasets(ref), "resumed atlas: the same bytes in every dataset as an uninterrupted run")
+
+# ... and after SIGKILL: what was flushed is reused, the result is the same
+killed = os.path.join(tmp, "killed.h5")
+proc = subprocess.Popen([binary, "atlas", big_path, "-o", killed, "--threads", "1", "--quiet"],
+                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+deadline = time.time() + 30
+while not os.path.exists(killed + ".partial") and time.time() < deadline:
+    time.sleep(0.05)
+time.sleep(3.0)  # past the first flush (every 2 s)
+proc.kill()
+proc.communicate(timeout=60)
+check(not os.path.exists(killed) and os.path.exists(killed + ".partial"), "SIGKILL: no file, a checkpoint")
+p = harness.run([binary, "atlas", big_path, "-o", killed, "--quiet", "--resume"])
+check(p.returncode == 0, "--resume after SIGKILL completes: %s" % p.stderr)
+check(datasets(killed) == datasets(ref), "resumed after SIGKILL: the same bytes as an uninterrupted run")
 
 shutil.rmtree(tmp)
 sys.exit(harness.summary())
