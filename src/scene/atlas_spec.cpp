@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 #include <valijson/schema.hpp>
@@ -173,14 +174,10 @@ std::string entry_values_text(const AtlasSpec& spec, const std::vector<std::size
 
 Scene entry_scene(const AtlasSpec& spec, const std::vector<std::size_t>& index) {
   nlohmann::json j = spec.base_given;
-  const AtlasAxis* fraction = nullptr;
-  double f = 0;
+  std::optional<double> fraction;  // f = alpha_sc / alpha_sc_ref, when it is an axis
   for (std::size_t a = 0; a < spec.axes.size(); ++a) {
     put_axis_value(j, spec.axes[a], spec.axes[a].values[index[a]]);
-    if (spec.axes[a].name == "alpha_sc_fraction") {
-      fraction = &spec.axes[a];
-      f = spec.axes[a].values[index[a]];
-    }
+    if (spec.axes[a].name == "alpha_sc_fraction") fraction = spec.axes[a].values[index[a]];
   }
   if (fraction) j["surface"].erase("alpha_sc");  // its default first; the fraction sets it below
   if (j.contains("outputs")) j["outputs"].erase("brdf");  // an atlas stores tables only
@@ -188,7 +185,7 @@ Scene entry_scene(const AtlasSpec& spec, const std::vector<std::size_t>& index) 
   Scene scene = parse_scene(j.dump(), origin);
   if (fraction) {
     const double ref = scene.slopes ? scene.slopes->energy_consistent_alpha_sc() : 0.25 * scene.surface.s * scene.surface.s;
-    scene.surface.alpha_sc = f * ref;
+    scene.surface.alpha_sc = *fraction * ref;
     const std::string problem = validate_surface(scene.surface, ref);
     if (!problem.empty()) throw SceneError(origin + ": " + problem);
   }
@@ -219,12 +216,10 @@ AtlasSpec parse_atlas_spec(const std::string& text, const std::string& origin) {
   JsonParseLimits limits;
   limits.max_depth = kMaxSceneDepth + 1;
   const nlohmann::json j = parse_json_checked(text, limits, [&](const std::string& m) { fail(origin, m); });
+  // The atlas schema says only that "scene" is an object; the scene parser checks the rest, by its own field paths.
   if (const std::optional<SchemaError> e = deepest_schema_error(compiled_atlas_schema(), j)) {
-    // A scene's own errors are reported by the scene parser, by the scene's field path.
-    if (!(e->path.rfind("scene", 0) == 0 && j.is_object() && j.contains("scene") && j["scene"].is_object())) {
-      const std::string range = allowed_at(e->path);
-      fail(origin, e->path + ": " + e->description + (range.empty() ? "" : " (allowed: " + range + ")"));
-    }
+    const std::string range = allowed_at(e->path);
+    fail(origin, e->path + ": " + e->description + (range.empty() ? "" : " (allowed: " + range + ")"));
   }
   AtlasSpec spec;
   spec.given = j;
