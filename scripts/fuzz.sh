@@ -18,7 +18,7 @@ targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   # fuzz_rtable_h5_raw is left out on purpose: libhdf5 crashes on corrupted files (docs/fuzzing.md).
   targets=(fuzz_scene fuzz_rtable_csv fuzz_rtable_grid_text fuzz_rtable_rtb fuzz_rtable_cie_data fuzz_rtable_radiance
-           fuzz_photometry_ldt fuzz_photometry_ies fuzz_road fuzz_rtable_h5 fuzz_info fuzz_checkpoint)
+           fuzz_photometry_ldt fuzz_photometry_ies fuzz_road fuzz_atlas_spec fuzz_rtable_h5 fuzz_info fuzz_checkpoint)
 fi
 cc=${FUZZ_CC:-$(command -v clang-14 || command -v clang)}
 cxx=${FUZZ_CXX:-$(command -v clang++-14 || command -v clang++)}

@@ -32,6 +32,7 @@
 #include "io_in/rtable_formats.h"
 #include "io_in/rtable_h5.h"
 #include "io_out/checkpoint_file.h"
+#include "scene/atlas_spec.h"
 #include "scene/scene.h"
 #include "scene/scene_spectral.h"
 
@@ -81,6 +82,28 @@ inline Outcome fuzz_scene(const std::uint8_t* data, std::size_t size) {
     if (scene.rtable)
       for (const double a : scene.rtable->observation_angles_deg)
         require(a > 0.0 && a < 90.0, "observation angle outside (0, 90)");
+    return Outcome::parsed;
+  } catch (const rb::SceneError&) {
+    return Outcome::rejected;
+  }
+}
+
+// ---- atlas spec ----
+// parse_atlas_spec (its base scene, axes and corner scenes); then what the atlas job reads of it before computing.
+inline Outcome fuzz_atlas_spec(const std::uint8_t* data, std::size_t size) {
+  try {
+    const rb::AtlasSpec spec = rb::parse_atlas_spec(std::string(as_text(data, size)), "fuzz.json");
+    require(!spec.axes.empty() && spec.entries >= 1 && spec.entries <= rb::kMaxAtlasEntries, "entries out of bounds");
+    std::size_t product = 1;
+    for (const rb::AtlasAxis& a : spec.axes) {
+      require(!a.values.empty(), "an empty axis");
+      for (std::size_t i = 0; i < a.values.size(); ++i)
+        require(std::isfinite(a.values[i]) && (i == 0 || a.values[i] > a.values[i - 1]), "axis not finite increasing");
+      product *= a.values.size();
+    }
+    require(product == spec.entries, "entries != product of the axes");
+    (void)rb::atlas_spec_to_json(spec);
+    (void)rb::atlas_entry_scene(spec, spec.entries - 1);
     return Outcome::parsed;
   } catch (const rb::SceneError&) {
     return Outcome::rejected;

@@ -48,7 +48,7 @@ const Target kTargets[] = {
     {"fuzz_checkpoint", rbfuzz::fuzz_checkpoint},
     {"fuzz_rtable_cie_data", rbfuzz::fuzz_rtable_cie_data}, {"fuzz_rtable_radiance", rbfuzz::fuzz_rtable_radiance},
     {"fuzz_photometry_ldt", rbfuzz::fuzz_photometry_ldt},   {"fuzz_photometry_ies", rbfuzz::fuzz_photometry_ies},
-    {"fuzz_road", rbfuzz::fuzz_road},
+    {"fuzz_road", rbfuzz::fuzz_road},             {"fuzz_atlas_spec", rbfuzz::fuzz_atlas_spec},
 };
 
 }  // namespace
@@ -86,6 +86,8 @@ TEST_CASE("every seed of the fuzz corpora parses or is rejected cleanly, and the
   CHECK(outcome("fuzz_photometry_ies", "synthetic-road.ies", rbfuzz::fuzz_photometry_ies) == rbfuzz::Outcome::parsed);
   CHECK(outcome("fuzz_road", "two-lane-r3.json", rbfuzz::fuzz_road) == rbfuzz::Outcome::parsed);
   CHECK(outcome("fuzz_road", "unknown_key.json", rbfuzz::fuzz_road) == rbfuzz::Outcome::rejected);
+  CHECK(outcome("fuzz_atlas_spec", "example.json", rbfuzz::fuzz_atlas_spec) == rbfuzz::Outcome::parsed);
+  CHECK(outcome("fuzz_atlas_spec", "bad_corner.json", rbfuzz::fuzz_atlas_spec) == rbfuzz::Outcome::rejected);
   CHECK(outcome("fuzz_rtable_h5", "valid_1x2x2", rbfuzz::fuzz_rtable_h5) == rbfuzz::Outcome::parsed);
   CHECK(outcome("fuzz_rtable_h5", "two_angles_no_mask", rbfuzz::fuzz_rtable_h5) == rbfuzz::Outcome::parsed);
   CHECK(outcome("fuzz_rtable_h5", "group_instead", rbfuzz::fuzz_rtable_h5) == rbfuzz::Outcome::rejected);
