@@ -17,7 +17,7 @@ namespace rb::cli {
 namespace {
 struct AtlasOptions {
   std::string spec_path, output;
-  std::optional<double> threads;
+  std::optional<int> threads;
   bool quiet = false, resume = false, restart = false;
 };
 }  // namespace
@@ -38,7 +38,7 @@ Action add_atlas_command(CLI::App& app) {
     const AtlasSpec spec = load_atlas_spec_file(opt->spec_path);
     if (ranks.is_root()) require_writable_output(opt->output);
     AtlasRunOptions options;
-    options.threads = opt->threads ? static_cast<int>(*opt->threads) : spec.base.threads;
+    options.threads = opt->threads ? *opt->threads : spec.base.threads;
     if (ranks.is_root()) options.progress = make_progress(opt->quiet);
     AtlasFileReport report;
     AtlasResult result;
