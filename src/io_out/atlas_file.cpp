@@ -236,67 +236,92 @@ void write_atlas_group(const h5::Group& root, const AtlasSpec& spec, const Atlas
   }
 }
 
+namespace {
+
+// Rank 0's checkpoint and store of a run.
+struct AtlasCheckpoint {
+  std::optional<CheckpointFile> file;
+  std::optional<CheckpointAtlasStore> store;
+  std::optional<IndexedStore> indexed;
+};
+
+// Opens (or resumes) rank 0's checkpoint and reads its records: what rank 0 does alone before the rounds.
+void open_atlas_checkpoint(AtlasCheckpoint& cp, const AtlasSpec& spec, const std::string& path,
+                           const CheckpointRequest& request) {
+  const std::size_t doubles = atlas_entry_doubles(spec.store);
+  const std::vector<hsize_t> shape{spec.entries, doubles + 1};
+  cp.file.emplace(path, run_fingerprint("atlas", spec.base, atlas_spec_to_json(spec)), scene_to_json(spec.base).dump(),
+                  request.policy, request.note, [&](const h5::Group& root) -> std::string {
+                    if (!root.exists("checkpoint/atlas")) return "";
+                    const h5::Group g = root.open_group("checkpoint/atlas");
+                    if (g.object_type("records") != h5::ObjectType::dataset ||
+                        g.object_type("done") != h5::ObjectType::dataset)
+                      return "its /checkpoint/atlas lacks its datasets";
+                    if (g.open_dataset("records").shape() != shape) return "its atlas records have another shape";
+                    return "";
+                  });
+  if (cp.file->resumed()) cp.file->clear_results();
+  cp.store.emplace(*cp.file, spec.entries, doubles);
+  cp.store->sort_known();
+  if (!cp.file->resumed()) cp.file->mark_ready();
+  if (cp.store->rejected() > 0 && request.note)
+    request.note("checkpoint '" + cp.file->path().string() + "': " + std::to_string(cp.store->rejected()) +
+                 " recorded atlas entries fail their checksum: they are computed again");
+  cp.indexed.emplace(*cp.store);
+}
+
+// The finished atlas into rank 0's checkpoint, which becomes the file.
+void commit_atlas(AtlasCheckpoint& cp, const AtlasSpec& spec, const AtlasResult& result,
+                  std::chrono::steady_clock::time_point started) {
+  Scene base = spec.base;
+  base.given = spec.base_given;
+  RunRecord record{base, *result.base_model, result.plan, result.effects, result.threads, seconds_since(started), {}};
+  ResultContent content;
+  content.groups = [&](const h5::Group& root) { write_atlas_group(root, spec, result); };
+  write_result_groups(cp.file->root(), record, content);
+  {
+    const h5::Group prov = cp.file->root().open_group("provenance");
+    prov.set_attribute("atlas_spec_json", spec.given.dump());
+    prov.set_attribute("atlas_spec_run_json", atlas_spec_to_json(spec).dump());
+    prov.set_attribute("ranks", static_cast<std::int64_t>(result.ranks));
+  }
+  cp.file->commit();
+}
+
+}  // namespace
+
 AtlasResult run_atlas_to_file(const AtlasSpec& spec, const std::string& path, const CheckpointRequest& request,
                               const RankGroup& ranks, AtlasRunOptions options,
                               std::chrono::steady_clock::time_point started, AtlasFileReport* report) {
   options.stop = request.stop;
-  if (!ranks.is_root()) return run_atlas(spec, ranks, options);  // rank 0 keeps and writes
-
-  const std::size_t doubles = atlas_entry_doubles(spec.store);
-  const std::vector<hsize_t> shape{spec.entries, doubles + 1};
-  CheckpointFile cp(path, run_fingerprint("atlas", spec.base, atlas_spec_to_json(spec)), scene_to_json(spec.base).dump(),
-                    request.policy, request.note, [&](const h5::Group& root) -> std::string {
-                      if (!root.exists("checkpoint/atlas")) return "";
-                      const h5::Group g = root.open_group("checkpoint/atlas");
-                      if (g.object_type("records") != h5::ObjectType::dataset ||
-                          g.object_type("done") != h5::ObjectType::dataset)
-                        return "its /checkpoint/atlas lacks its datasets";
-                      if (g.open_dataset("records").shape() != shape) return "its atlas records have another shape";
-                      return "";
-                    });
-  if (cp.resumed()) cp.clear_results();
+  AtlasCheckpoint cp;
+  // Rank 0 alone: in a distributed run its outcome (a refused checkpoint) must reach the other ranks before the
+  // rounds, which they would otherwise wait in.
+  if (ranks.is_root()) open_atlas_checkpoint(cp, spec, path, request);
+  options.store = ranks.is_root() ? &*cp.indexed : nullptr;
   std::optional<AtlasResult> result;
-  {
-    CheckpointAtlasStore store(cp, spec.entries, doubles);
-    store.sort_known();
-    if (!cp.resumed()) cp.mark_ready();
-    if (store.rejected() > 0 && request.note)
-      request.note("checkpoint '" + cp.path().string() + "': " + std::to_string(store.rejected()) +
-                   " recorded atlas entries fail their checksum: they are computed again");
-    IndexedStore indexed(store);
-    options.store = &indexed;
-    try {
-      result = run_atlas(spec, ranks, options);
-    } catch (...) {
-      try {
-        store.flush();
-        store.release();
-        cp.close();
+  try {
+    result = run_atlas(spec, ranks, options);
+  } catch (...) {
+    // Interrupted or failed: keep what was computed, close the checkpoint consistently, pass the error on.
+    if (ranks.is_root()) try {
+        cp.store->flush();
+        cp.store->release();
+        cp.file->close();
       } catch (...) {
       }
-      throw;
-    }
-    store.flush();
-    store.release();
-    if (report) {
-      report->resumed = result->resumed;
-      report->rejected = store.rejected();
-    }
+    throw;
   }
-  Scene base = spec.base;
-  base.given = spec.base_given;
-  RunRecord record{base, *result->base_model, result->plan, result->effects, result->threads,
-                   seconds_since(started), {}};
-  ResultContent content;
-  content.groups = [&](const h5::Group& root) { write_atlas_group(root, spec, *result); };
-  write_result_groups(cp.root(), record, content);
-  {
-    const h5::Group prov = cp.root().open_group("provenance");
-    prov.set_attribute("atlas_spec_json", spec.given.dump());
-    prov.set_attribute("atlas_spec_run_json", atlas_spec_to_json(spec).dump());
-    prov.set_attribute("ranks", static_cast<std::int64_t>(result->ranks));
+  if (!ranks.is_root()) return std::move(*result);  // rank 0 keeps and writes
+  cp.store->flush();
+  cp.store->release();
+  if (report) {
+    report->resumed = result->resumed;
+    report->rejected = cp.store->rejected();
   }
-  cp.commit();
+  cp.indexed.reset();
+  cp.store.reset();
+  commit_atlas(cp, spec, *result, started);
   return std::move(*result);
 }
 
