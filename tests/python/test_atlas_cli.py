@@ -202,7 +202,7 @@ check(p.returncode == 0 and "R class over s (rows)" in p.stdout and "C1" in p.st
 
 # (g) interrupt and resume
 big = {"name": "big", "scene": BASE,
-       "axes": {"s": {"start": 0.2, "stop": 1.6, "count": 40}, "n": {"start": 1.3, "stop": 1.9, "count": 15}},
+       "axes": {"s": {"start": 0.2, "stop": 1.6, "count": 40}, "n": {"start": 1.3, "stop": 1.9, "count": 25}},
        "store": ["rtable", "Q0", "S1"]}
 big_path = write_json("big.json", big)
 ref, out = os.path.join(tmp, "ref.h5"), os.path.join(tmp, "big.h5")
@@ -224,7 +224,7 @@ check(p.returncode == 2 and "--resume" in p.stderr, "without --resume: refused: 
 p = harness.run([binary, "atlas", big_path, "-o", out, "--quiet", "--resume", "--threads", "2"])
 check(p.returncode == 0 and "resumed" in p.stderr, "--resume completes: %s" % p.stderr)
 resumed = int(p.stdout.split("computed, ")[1].split(" resumed")[0]) if "computed, " in p.stdout else 0
-check(0 < resumed < 600, "some entries came from the checkpoint (%d)" % resumed)
+check(0 < resumed < 1000, "some entries came from the checkpoint (%d)" % resumed)
 check(not os.path.exists(out + ".partial"), "the checkpoint is gone")
 check(datasets(out) == datasets(ref), "resumed atlas: the same bytes in every dataset as an uninterrupted run")
 
