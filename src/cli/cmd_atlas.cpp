@@ -36,20 +36,14 @@ Action add_atlas_command(CLI::App& app) {
     checkpoint_policy(opt->resume, opt->restart);  // both: bad input, before any work
     if (opt->threads) check_option_value("--threads", *opt->threads, "threads");
     const AtlasSpec spec = load_atlas_spec_file(opt->spec_path);
-    if (ranks.is_root()) require_writable_output(opt->output);
+    require_writable_output(opt->output);  // every rank: each then stops alike
     AtlasRunOptions options;
     options.threads = opt->threads ? *opt->threads : spec.base.threads;
     if (ranks.is_root()) options.progress = make_progress(opt->quiet);
     AtlasFileReport report;
     AtlasResult result;
     const CheckpointRequest checkpoint = make_checkpoint_request(opt->resume, opt->restart);
-    if (ranks.is_root()) {
-      write_output(opt->output, [&] {
-        result = run_atlas_to_file(spec, opt->output, checkpoint, ranks, options, t0, &report);
-      });
-    } else {
-      result = run_atlas_to_file(spec, opt->output, checkpoint, ranks, options, t0, &report);
-    }
+    write_output(opt->output, [&] { result = run_atlas_to_file(spec, opt->output, checkpoint, ranks, options, t0, &report); });
     if (!ranks.is_root()) return kExitOk;
     if (options.progress) options.progress("done", 1.0);
     if (report.resumed > 0) fmt::print(stderr, "roadbrdf: resumed {} atlas entries from the checkpoint\n", report.resumed);

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "integrate/road_integrals.h"
+#include "io_out/shared_outcome.h"
 #include "io_out/result_file.h"
 #include "model/standard_grid.h"
 
@@ -295,9 +296,9 @@ AtlasResult run_atlas_to_file(const AtlasSpec& spec, const std::string& path, co
                               std::chrono::steady_clock::time_point started, AtlasFileReport* report) {
   options.stop = request.stop;
   AtlasCheckpoint cp;
-  // Rank 0 alone: in a distributed run its outcome (a refused checkpoint) must reach the other ranks before the
-  // rounds, which they would otherwise wait in.
-  if (ranks.is_root()) open_atlas_checkpoint(cp, spec, path, request);
+  // Rank 0 alone: in a distributed run its outcome (a refused checkpoint) reaches the other ranks before the
+  // rounds, which they would otherwise wait in (io_out/shared_outcome.h).
+  run_on_root_shared(ranks, [&] { open_atlas_checkpoint(cp, spec, path, request); });
   options.store = ranks.is_root() ? &*cp.indexed : nullptr;
   std::optional<AtlasResult> result;
   try {

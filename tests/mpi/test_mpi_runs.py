@@ -7,6 +7,7 @@ Usage: test_mpi_runs.py SERIAL_ROADBRDF MPI_ROADBRDF SOURCE_DIR   (tests/mpi/run
     the timing ones equal to the serial run's (h5py, raw bytes), and h5diff finds no difference in the grids;
 (b) faults: SIGTERM to mpirun while the 4D grid's planes are computed leaves a checkpoint, `--resume` with another
     number of ranks completes it; SIGKILL to one rank (not rank 0) the same; the resumed files equal the serial one;
+    and an atlas (roadbrdf atlas) likewise;
 (c) bad input with 2 ranks: one message (from rank 0), exit status 2, no file; a checkpoint refused by rank 0
     likewise.
 The serial run is the independent reference: it shares no code path of the distribution (parallel/ranks.h).
@@ -74,8 +75,14 @@ CASES = [
 ]
 
 
+ATLAS = ("atlas of 2 x 3 x 4 surfaces", "atlas",
+         {"scene": {"surface": {"n": 1.5, "s": 0.5, "alpha_v": 0.2}},
+          "axes": {"n": [1.4, 1.6], "s": {"start": 0.2, "stop": 1.2, "count": 3}, "alpha_v": [0.05, 0.1, 0.2, 0.3]},
+          "store": ["rtable", "Q0", "Qd", "S1", "S2", "classes", "rho_surf"]}, "/atlas")
+
+
 def case_runs(tmp):
-    for name, command, scene, group in CASES:
+    for name, command, scene, group in CASES + [ATLAS]:
         sp = write_scene(tmp, name.replace(" ", "_").replace(",", ""), scene)
         refs = {}
         for threads in (1, 2):  # the thread count is part of the scene as run (/provenance/scene_json)
@@ -98,7 +105,8 @@ def case_runs(tmp):
             check(not os.path.exists(out + ".partial"), what + ": no checkpoint left")
             same_results(out, ref, what)
             check(h5diff_same(out, ref, group), what + ": h5diff finds %s identical" % group)
-            check(h5diff_same(out, ref, "/rtable"), what + ": h5diff finds /rtable identical")
+            if group != "/atlas":
+                check(h5diff_same(out, ref, "/rtable"), what + ": h5diff finds /rtable identical")
             os.remove(out)
 
 

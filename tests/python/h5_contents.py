@@ -14,7 +14,8 @@ from harness import check
 # Attributes that record when and how fast a run went, not what it computed (docs/checkpoints.md).
 TIMING_ATTRIBUTES = {("/provenance", "wall_time_s"), ("/provenance", "created_utc"), ("/provenance", "threads"),
                      ("/rtable/terms/second_order", "seconds"), ("/rtable/terms/second_order", "summary_json"),
-                     ("/brdf/second_order_field", "seconds"), ("/brdf4d/second_order_field", "seconds")}
+                     ("/brdf/second_order_field", "seconds"), ("/brdf4d/second_order_field", "seconds"),
+                     ("/provenance", "ranks")}
 
 
 def as_bytes(v):
