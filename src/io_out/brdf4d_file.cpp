@@ -75,11 +75,11 @@ struct Brdf4DWriter::Impl {
       const std::size_t k = c / nl, j = c % nl;
       const EncodedChunk& ch = b.chunks[c];
       data[k].write_chunk({theta_i_index, b.lobes[j], 0, 0}, ch.filter_mask, ch.data(), ch.size());
-      plane_sum[theta_i_index] += brdf4d_chunk_checksum(static_cast<int>(k), b.lobes[j], ch.data(), ch.size());
       stored += ch.size();
       raw += lobe * sizeof(float);
       plane_bytes += ch.size();
     }
+    plane_sum[theta_i_index] += b.checksum;
     sync->wrote(plane_bytes);
   }
   void serve() {
@@ -105,7 +105,8 @@ struct Brdf4DWriter::Impl {
       }
       lock.lock();
       if (error && !failure) failure = error;
-      if (spare.size() < 2) spare.push_back(std::move(job.block));
+      if (spare.size() < static_cast<std::size_t>(std::max(storage.queued_blocks, 1)) + 1)
+        spare.push_back(std::move(job.block));
       busy = false;
       changed.notify_all();
     }
@@ -232,16 +233,19 @@ void encode_brdf4d_block(const Plane4D& plane, const Axes4D& axes, const Brdf4DS
   if (out.chunks.size() < nd * nl) out.chunks.resize(nd * nl);
   out.chunks.resize(nd * nl);
   bool finite = true;
-#pragma omp parallel num_threads(nthreads) reduction(&& : finite)
+  std::uint32_t checksum = 0;  // a sum: the same in any order
+#pragma omp parallel num_threads(nthreads) reduction(&& : finite) reduction(+ : checksum)
   {
     ChunkEncoder encoder;
 #pragma omp for schedule(dynamic, 1)
     for (long c = 0; c < static_cast<long>(nd * nl); ++c) {
       const std::size_t k = static_cast<std::size_t>(c) / nl, j = static_cast<std::size_t>(c) % nl;
-      finite = encoder.encode(src[k] + j * lobe, lobe, StoredType::float32, storage.deflate_level, out.chunks[c]) &&
-               finite;
+      EncodedChunk& chunk = out.chunks[c];
+      finite = encoder.encode(src[k] + j * lobe, lobe, StoredType::float32, storage.deflate_level, chunk) && finite;
+      checksum += brdf4d_chunk_checksum(static_cast<int>(k), out.lobes[j], chunk.data(), chunk.size());
     }
   }
+  out.checksum = checksum;
   if (!finite) throw std::runtime_error("internal error: a value of /brdf4d that float32 cannot hold");
 }
 
@@ -260,8 +264,8 @@ T take(const std::string& s, std::size_t& at) {
 }
 }  // namespace
 
-std::string EncodedBlock::serialise() const {
-  std::string s;
+void EncodedBlock::serialise(std::string& s) const {
+  s.clear();
   std::size_t bytes = 0;
   for (const EncodedChunk& c : chunks) bytes += c.size() + 12;
   s.reserve(64 + 8 * lobes.size() + bytes);
@@ -269,6 +273,7 @@ std::string EncodedBlock::serialise() const {
   put(s, static_cast<std::uint64_t>(last_of_plane));
   put(s, specular_albedo);
   put(s, second_order_worst);
+  put(s, checksum);
   put(s, static_cast<std::uint64_t>(lobes.size()));
   for (hsize_t l : lobes) put(s, static_cast<std::uint64_t>(l));
   put(s, static_cast<std::uint64_t>(chunks.size()));
@@ -277,16 +282,17 @@ std::string EncodedBlock::serialise() const {
     put(s, static_cast<std::uint64_t>(c.size()));
     s.append(reinterpret_cast<const char*>(c.data()), c.size());
   }
-  return s;
 }
 
-EncodedBlock EncodedBlock::parse(const std::string& s) {
-  EncodedBlock b;
+void EncodedBlock::parse(const std::string& s) {
+  EncodedBlock& b = *this;
+  b.lobes.clear();
   std::size_t at = 0;
   b.theta_i_index = take<std::uint64_t>(s, at);
   b.last_of_plane = take<std::uint64_t>(s, at) != 0;
   b.specular_albedo = take<double>(s, at);
   b.second_order_worst = take<double>(s, at);
+  b.checksum = take<std::uint32_t>(s, at);
   const std::uint64_t nl = take<std::uint64_t>(s, at);
   if (nl > (s.size() - at) / 8) throw std::runtime_error("a 4D block message with too many lobes");
   for (std::uint64_t j = 0; j < nl; ++j) b.lobes.push_back(take<std::uint64_t>(s, at));
@@ -301,7 +307,6 @@ EncodedBlock EncodedBlock::parse(const std::string& s) {
     c.resize(n);
     at += n;
   }
-  return b;
 }
 
 void Brdf4DWriter::write_plane(const Plane4D& plane, std::function<void(std::uint32_t)> after) {
@@ -319,6 +324,8 @@ void Brdf4DWriter::write_encoded(EncodedBlock block, std::function<void(std::uin
 }
 
 void Brdf4DWriter::wait() { impl_->wait(); }
+
+EncodedBlock Brdf4DWriter::spare_block() { return impl_->take_spare(); }
 
 void Brdf4DWriter::finish(const RhoSurfOnAxes& rho, const std::vector<double>& specular_albedo,
                           const SecondOrderField* second_order_field, double second_order_worst_relative_stderr) {

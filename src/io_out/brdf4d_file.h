@@ -50,9 +50,14 @@ struct EncodedBlock {
   double second_order_worst = 0;  // Plane4D::second_order_worst_relative_std_error
   std::vector<hsize_t> lobes;
   std::vector<EncodedChunk> chunks;
-  std::string serialise() const;
-  // Throws std::runtime_error on bytes that are no serialised block.
-  static EncodedBlock parse(const std::string& bytes);
+  // The sum of brdf4d_chunk_checksum over the chunks (made where they are encoded, in parallel: the writer's
+  // thread only stores).
+  std::uint32_t checksum = 0;
+  // Into `out` (replaced; its capacity kept: a loop of large blocks then costs no fresh pages).
+  void serialise(std::string& out) const;
+  // From serialised bytes into this block (its buffers reused). Throws std::runtime_error on bytes that are no
+  // serialised block.
+  void parse(const std::string& bytes);
 };
 
 // Encodes a block's chunks in parallel (storage.threads), into `out`'s buffers (kept between blocks). Throws
@@ -80,6 +85,8 @@ class Brdf4DWriter {
   // previous plane's storing is rethrown here (or by wait / finish).
   // `after` is given the plane's checksum: the sum of brdf4d_chunk_checksum over every chunk stored for it.
   void write_plane(const Plane4D& plane, std::function<void(std::uint32_t)> after = {});
+  // A block whose buffers a stored one left (or an empty one), to encode or parse into.
+  EncodedBlock spare_block();
   // The same for a block encoded already (by encode_brdf4d_block, here or on another rank).
   void write_encoded(EncodedBlock block, std::function<void(std::uint32_t)> after = {});
   // Waits until every plane handed over is stored and its `after` has run; rethrows their failure.

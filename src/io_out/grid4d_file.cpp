@@ -126,6 +126,7 @@ class FileSink final : public EncodedBlockSink {
     writer_.write_encoded(std::move(block), std::move(after));
   }
   void drain() override { writer_.wait(); }
+  EncodedBlock spare_block() override { return writer_.spare_block(); }
 
  private:
   // What follows the block's chunks on disk: with a checkpoint, a plane's last block records it (its chunks and
@@ -210,6 +211,7 @@ void stream_to_root(const JobResult& job, const Scene& scene, const Axes4D& axes
   copy_run_figures(run, rep);
   rep.planes_resumed = sink.planes_stored_before();
   rep.exchange_seconds = sink.exchange_seconds();
+  rep.encode_seconds = sink.encode_seconds();
   rep.grid_seconds = since(tg);
 }
 

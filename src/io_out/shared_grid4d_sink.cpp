@@ -29,24 +29,26 @@ SharedGrid4DSink::SharedGrid4DSink(const RankGroup& ranks, const Axes4D& axes, c
 
 void SharedGrid4DSink::write(const Plane4D& block) {
   const auto t0 = std::chrono::steady_clock::now();
-  std::string message;
   if (local_) {
     local_->write(block);  // encoded here, stored on the writer's thread
   } else {
     encode_brdf4d_block(block, axes_, storage_, buffer_);
-    message = buffer_.serialise();
+    buffer_.serialise(message_);
   }
   encode_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  exchange(message, block.last_of_plane, false);
+  exchange(!local_, block.last_of_plane, false);
 }
 
-void SharedGrid4DSink::exchange(const std::string& message, bool at_plane_end, bool finished) {
+void SharedGrid4DSink::exchange(bool has_block, bool at_plane_end, bool finished) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<std::string> blocks = ranks_.gather_to_root(message);
-  for (std::size_t r = 1; r < blocks.size(); ++r) {
-    if (blocks[r].empty()) continue;
-    bytes_received_ += blocks[r].size();
-    local_->write_encoded(EncodedBlock::parse(blocks[r]));
+  if (!has_block) message_.clear();
+  ranks_.gather_to_root(message_, received_);
+  for (std::size_t r = 1; r < received_.size(); ++r) {
+    if (received_[r].empty()) continue;
+    bytes_received_ += received_[r].size();
+    EncodedBlock block = local_->spare_block();
+    block.parse(received_[r]);
+    local_->write_encoded(std::move(block));
   }
   // The agreement: a stop requested anywhere is kept; it takes effect once every rank is at a plane's end.
   const std::vector<std::string> states = ranks_.all_gather(
@@ -69,7 +71,7 @@ void SharedGrid4DSink::drain() {
 
 void SharedGrid4DSink::done() {
   // The other ranks may have a plane more (the last round): take part in their exchanges until all are done.
-  while (!all_done_ && !stop_now_) exchange({}, true, true);
+  while (!all_done_ && !stop_now_) exchange(false, true, true);
   if (local_) local_->drain();
 }
 

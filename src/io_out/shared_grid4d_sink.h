@@ -21,6 +21,8 @@ namespace rb {
 class EncodedBlockSink : public Grid4DSink {
  public:
   virtual void write_encoded(EncodedBlock block) = 0;
+  // A block to parse a received one into (its buffers those of a block stored already, when there is one).
+  virtual EncodedBlock spare_block() { return {}; }
 };
 
 class SharedGrid4DSink final : public Grid4DSink {
@@ -41,7 +43,7 @@ class SharedGrid4DSink final : public Grid4DSink {
 
  private:
   // One exchange: this rank's block (or nothing), then the agreement on stopping.
-  void exchange(const std::string& message, bool at_plane_end, bool finished);
+  void exchange(bool has_block, bool at_plane_end, bool finished);
   const RankGroup& ranks_;
   Axes4D axes_;
   Brdf4DStorage storage_;
@@ -50,6 +52,8 @@ class SharedGrid4DSink final : public Grid4DSink {
   std::vector<char> mine_;  // per plane: computed by this rank in this run
   std::size_t stored_before_ = 0;
   EncodedBlock buffer_;
+  std::string message_;                 // this rank's serialised block (capacity kept)
+  std::vector<std::string> received_;   // rank 0: the blocks of an exchange (capacity kept)
   bool stop_agreed_ = false;
   bool all_done_ = false;
   std::atomic<bool> stop_now_{false};

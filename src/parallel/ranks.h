@@ -27,7 +27,14 @@ class RankGroup {
   // Every rank's bytes, in rank order, on every rank.
   virtual std::vector<std::string> all_gather(const std::string& mine) const = 0;
   // Every rank's bytes, in rank order, on rank 0; the other ranks get an empty vector.
-  virtual std::vector<std::string> gather_to_root(const std::string& mine) const = 0;
+  std::vector<std::string> gather_to_root(const std::string& mine) const {
+    std::vector<std::string> all;
+    gather_to_root(mine, all);
+    return all;
+  }
+  // The same into `all`, whose strings keep their capacity between calls (large messages in a loop then cost
+  // no fresh pages).
+  virtual void gather_to_root(const std::string& mine, std::vector<std::string>& all) const = 0;
   // Rank 0's bytes on every rank (the others' argument is ignored).
   virtual std::string broadcast(const std::string& from_root) const = 0;
   // True on every rank when any rank passes true.

@@ -29,13 +29,15 @@ class MpiWorld final : public RankGroup {
     std::vector<long long> sizes(static_cast<std::size_t>(size_));
     long long n = static_cast<long long>(mine.size());
     check(MPI_Allgather(&n, 1, MPI_LONG_LONG, sizes.data(), 1, MPI_LONG_LONG, MPI_COMM_WORLD), "MPI_Allgather");
-    return gather_bytes(mine, sizes, true);
+    std::vector<std::string> all;
+    gather_bytes(mine, sizes, true, all);
+    return all;
   }
-  std::vector<std::string> gather_to_root(const std::string& mine) const override {
+  void gather_to_root(const std::string& mine, std::vector<std::string>& all) const override {
     std::vector<long long> sizes(static_cast<std::size_t>(size_));
     long long n = static_cast<long long>(mine.size());
     check(MPI_Gather(&n, 1, MPI_LONG_LONG, sizes.data(), 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD), "MPI_Gather");
-    return gather_bytes(mine, sizes, false);
+    gather_bytes(mine, sizes, false, all);
   }
   std::string broadcast(const std::string& from_root) const override {
     long long n = static_cast<long long>(from_root.size());
@@ -66,32 +68,34 @@ class MpiWorld final : public RankGroup {
       send(p + done, static_cast<int>(n - done < kPiece ? n - done : kPiece));
   }
   // The bytes behind `sizes`: point to point to rank 0 (and from there to all when `to_all`), in pieces.
-  std::vector<std::string> gather_bytes(const std::string& mine, const std::vector<long long>& sizes,
-                                        bool to_all) const {
-    std::vector<std::string> all;
-    if (rank_ == 0 || to_all) all.resize(static_cast<std::size_t>(size_));
+  void gather_bytes(const std::string& mine, const std::vector<long long>& sizes, bool to_all,
+                    std::vector<std::string>& all) const {
+    if (rank_ == 0 || to_all)
+      all.resize(static_cast<std::size_t>(size_));
+    else
+      all.clear();
     if (rank_ == 0) {
       all[0] = mine;
       for (int r = 1; r < size_; ++r) {
-        all[r].assign(static_cast<std::size_t>(sizes[r]), '\0');
+        all[r].resize(static_cast<std::size_t>(sizes[r]));  // within the capacity kept from earlier calls
         send_in_pieces(all[r].data(), sizes[r], [r](char* p, int count) {
           check(MPI_Recv(p, count, MPI_BYTE, r, 7, MPI_COMM_WORLD, MPI_STATUS_IGNORE), "MPI_Recv");
         });
       }
     } else {
-      std::string copy = mine;
-      send_in_pieces(copy.data(), static_cast<long long>(copy.size()), [](char* p, int count) {
+      // MPI_Send reads the buffer only (its pointer is not const in older MPI headers).
+      char* data = const_cast<char*>(mine.data());
+      send_in_pieces(data, static_cast<long long>(mine.size()), [](char* p, int count) {
         check(MPI_Send(p, count, MPI_BYTE, 0, 7, MPI_COMM_WORLD), "MPI_Send");
       });
     }
     if (to_all)
       for (int r = 0; r < size_; ++r) {
-        if (rank_ != 0) all[r].assign(static_cast<std::size_t>(sizes[r]), '\0');
+        if (rank_ != 0) all[r].resize(static_cast<std::size_t>(sizes[r]));
         send_in_pieces(all[r].data(), sizes[r], [](char* p, int count) {
           check(MPI_Bcast(p, count, MPI_BYTE, 0, MPI_COMM_WORLD), "MPI_Bcast");
         });
       }
-    return all;
   }
   int rank_ = 0, size_ = 1;
 };

@@ -11,7 +11,10 @@ class SingleProcess final : public RankGroup {
   int rank() const override { return 0; }
   int size() const override { return 1; }
   std::vector<std::string> all_gather(const std::string& mine) const override { return {mine}; }
-  std::vector<std::string> gather_to_root(const std::string& mine) const override { return {mine}; }
+  void gather_to_root(const std::string& mine, std::vector<std::string>& all) const override {
+    all.resize(1);
+    all[0] = mine;
+  }
   std::string broadcast(const std::string& from_root) const override { return from_root; }
   bool any(bool mine) const override { return mine; }
   double max(double mine) const override { return mine; }

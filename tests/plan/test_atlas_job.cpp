@@ -58,9 +58,9 @@ class ThreadRank : public RankGroup {
     shared_.barrier.arrive_and_wait();
     return out;
   }
-  std::vector<std::string> gather_to_root(const std::string& mine) const override {
-    std::vector<std::string> all = all_gather(mine);
-    return rank_ == 0 ? all : std::vector<std::string>{};
+  void gather_to_root(const std::string& mine, std::vector<std::string>& all) const override {
+    all = all_gather(mine);
+    if (rank_ != 0) all.clear();
   }
   std::string broadcast(const std::string& from_root) const override {
     return all_gather(rank_ == 0 ? from_root : std::string()).front();
