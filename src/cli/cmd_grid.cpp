@@ -112,7 +112,6 @@ Action add_grid_command(CLI::App& app) {
         r = run_grid4d_to_file(scene, opt->output, opt->deflate, make_progress(quiet), checkpoint, ranks);
       });
       if (ranks.is_root()) print_grid4d_summary(r, opt->output);
-      if (std::getenv("RB_DEBUG_RANKS")) fmt::print(stderr, "rank {}: rtables {:.3f} field {:.3f} kernel {:.3f} sink {:.3f} encode {:.3f} exchange {:.3f} grid {:.3f} total {:.3f}\n", ranks.rank(), r.rtable_seconds, r.second_order_seconds, r.compute_seconds, r.write_seconds, r.encode_seconds, r.exchange_seconds, r.grid_seconds, r.total_seconds);
       return kExitOk;
     }
     // Second order of the grid takes long: such a run keeps its estimates in OUTPUT.partial and can be resumed.

@@ -7,6 +7,7 @@
 
 #include "grids/second_order_cells.h"
 #include "model/geometry.h"
+#include "parallel/shared_map.h"
 #include "parallel/threads.h"
 
 namespace rb {
@@ -360,7 +361,8 @@ std::size_t second_order_field_distinct_nodes(int level, double theta_max_deg, c
 }
 
 SecondOrderFieldPilot pilot_second_order_field(const EmbrechtsModel& model, const FirstOrderFn& first_order,
-                                               std::uint64_t seed, double theta_max_deg, long paths, int threads) {
+                                               std::uint64_t seed, double theta_max_deg, long paths, int threads,
+                                               const RankGroup* ranks) {
   const auto t0 = std::chrono::steady_clock::now();
   SecondOrderFieldPilot out;
   const double amplitude = model.rough_amplitude();
@@ -375,18 +377,24 @@ SecondOrderFieldPilot pilot_second_order_field(const EmbrechtsModel& model, cons
   std::vector<double> size(ids.size(), 0.0), resolution(ids.size(), 0.0), unit(ids.size(), 0.0);
   const std::uint64_t base = (std::uint64_t{1} << 58) + (std::uint64_t{1} << 50);  // not a field stream
   const int nthreads = resolve_threads(threads);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
-  for (long k = 0; k < static_cast<long>(ids.size()); ++k) {
+  std::vector<double> node(3 * ids.size(), 0.0);  // (size, resolution, unit) per node
+  shared_map(ranks, static_cast<long>(ids.size()), 3, nthreads, node.data(), [&](long k, double* out) {
     const auto [w_i, w_o] = node_directions(a, ids[static_cast<std::size_t>(k)]);
     const double q1 = first_order(w_i, w_o);
     const OrderEstimate e = estimate_orders(surface, w_i, w_o, 2, CounterRng(seed, base + static_cast<std::uint64_t>(k)),
                                             paths, WalkOptions{false});
     const double q2 = amplitude * e.mean[1], se = amplitude * e.std_error[1];
+    out[0] = out[1] = out[2] = 0.0;
     if (q1 > 0.0) {
-      size[static_cast<std::size_t>(k)] = (std::abs(q2) + se) / q1;
-      resolution[static_cast<std::size_t>(k)] = se / q1;
-      unit[static_cast<std::size_t>(k)] = static_cast<double>(paths) * (se / q1) * (se / q1);
+      out[0] = (std::abs(q2) + se) / q1;
+      out[1] = se / q1;
+      out[2] = static_cast<double>(paths) * (se / q1) * (se / q1);
     }
+  });
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    size[k] = node[3 * k];
+    resolution[k] = node[3 * k + 1];
+    unit[k] = node[3 * k + 2];
   }
   double sum = 0.0;
   for (std::size_t k = 0; k < ids.size(); ++k) {

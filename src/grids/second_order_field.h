@@ -131,6 +131,7 @@ struct SecondOrderFieldPilot {
   double seconds = 0;
 };
 SecondOrderFieldPilot pilot_second_order_field(const EmbrechtsModel& model, const FirstOrderFn& first_order,
-                                               std::uint64_t seed, double theta_max_deg, long paths, int threads);
+                                               std::uint64_t seed, double theta_max_deg, long paths, int threads,
+                                               const RankGroup* ranks = nullptr);
 
 }  // namespace rb

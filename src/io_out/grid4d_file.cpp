@@ -303,6 +303,16 @@ Grid4DJobReport run_grid4d_to_file(const Scene& scene_in, const std::string& pat
   if (ranks.any(stop_requested(checkpoint.stop))) throw Interrupted("interrupted after the r-tables");
   rep.rtable_seconds = since(t0);
   rep.threads = job.threads;
+  {
+    // The plan of the scene as run here (run_job planned it without its grid): the 4D grid is this job's. Every
+    // rank takes part in its pilot walks; rank 0 records it.
+    PlanOptions plan_options;
+    plan_options.pilot_always = false;
+    plan_options.force_4d = true;
+    plan_options.threads = job.threads;
+    plan_options.ranks = &ranks;
+    job.plan = plan_effects(scene_in, plan_options, job_builds_rho_surf_table(scene, *job.model) ? &job.rho_surf : nullptr);
+  }
   if (!ranks.is_root()) {
     stream_to_root(job, scene, axes, progress, checkpoint.stop, ranks, storage, rep);
     rep.total_seconds = since(t0);
@@ -310,14 +320,6 @@ Grid4DJobReport run_grid4d_to_file(const Scene& scene_in, const std::string& pat
   }
   job.effects.push_back("brdf4d");
   mark_second_order_outputs(job.effects, grid4d_has_second_order(job, scene));
-  {
-    // The plan of the scene as run here (run_job planned it without its grid): the 4D grid is this job's.
-    PlanOptions plan_options;
-    plan_options.pilot_always = false;
-    plan_options.force_4d = true;
-    plan_options.threads = job.threads;
-    job.plan = plan_effects(scene_in, plan_options, job_builds_rho_surf_table(scene, *job.model) ? &job.rho_surf : nullptr);
-  }
   const std::optional<SpectralBrdfScales> scales =
       wants_spectral_brdf(scene_in) ? spectral_brdf_scales(scene_in) : std::nullopt;
   RunRecord record = record_of(scene_in, job, 0.0);

@@ -1,5 +1,7 @@
 #include "plan/effect_plan.h"
 
+#include "parallel/shared_map.h"
+
 #include <algorithm>
 #include <chrono>
 #include <fmt/format.h>
@@ -96,7 +98,7 @@ double rtable_mirror_distance_deg(double alpha_deg, int* cell) {
 
 double estimate_second_order_size(const Scene& scene, const RhoSurfTable& rho_surf,
                                   const std::vector<double>& observation_angles_deg, long paths_per_cell,
-                                  int threads, double se_margin, double* resolution) {
+                                  int threads, double se_margin, double* resolution, const RankGroup* ranks) {
   if (resolution) *resolution = 0.0;
   const auto model = make_model(scene);
   const double amplitude = model->rough_amplitude();
@@ -109,7 +111,7 @@ double estimate_second_order_size(const Scene& scene, const RhoSurfTable& rho_su
   SecondOrderAlbedoCurve curve;
   double curve_margin = 0.0;
   if (volume) {
-    curve = SecondOrderAlbedoCurve(*model, seed, 7, 4096, nthreads);
+    curve = SecondOrderAlbedoCurve(*model, seed, 7, 4096, nthreads, ranks);
     curve_margin = se_margin * curve.max_std_error();
   }
   const int n = static_cast<int>(kStandardTanCount * kStandardBetaCount);
@@ -120,9 +122,9 @@ double estimate_second_order_size(const Scene& scene, const RhoSurfTable& rho_su
     const double theta_o = 0.5 * kPi - alpha;
     const double rho_o = volume ? rho_surf(theta_o) : 0.0;
     const double c_o = volume ? curve(theta_o) + curve_margin : 0.0;
-    std::vector<double> size(n, 0.0), resolved(n, 0.0);
-#pragma omp parallel for schedule(dynamic, 4) num_threads(nthreads)
-    for (int c = 0; c < n; ++c) {
+    std::vector<double> size(n, 0.0), resolved(n, 0.0), cells(2 * static_cast<std::size_t>(n));
+    shared_map(ranks, n, 2, nthreads, cells.data(), [&](long cl, double* out) {
+      const int c = static_cast<int>(cl);
       const size_t i = static_cast<size_t>(c) / kStandardBetaCount, j = static_cast<size_t>(c) % kStandardBetaCount;
       const double t = kStandardTanGamma[i], beta = deg_to_rad(kStandardBetaDeg[j]);
       const RCell first = rtable_cell(*model, rho_surf, alpha, t, beta);
@@ -142,8 +144,12 @@ double estimate_second_order_size(const Scene& scene, const RhoSurfTable& rho_su
       }
       const double change = std::abs(r2) + se_margin * se + dv;
       const double r1 = first.total();
-      size[c] = r1 > 0.0 ? change / r1 : (change > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
-      resolved[c] = r1 > 0.0 ? se / r1 : 0.0;
+      out[0] = r1 > 0.0 ? change / r1 : (change > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
+      out[1] = r1 > 0.0 ? se / r1 : 0.0;
+    });
+    for (int c = 0; c < n; ++c) {
+      size[c] = cells[2 * static_cast<std::size_t>(c)];
+      resolved[c] = cells[2 * static_cast<std::size_t>(c) + 1];
     }
     for (double v : size) worst = std::max(worst, v);
     if (resolution)
@@ -245,11 +251,12 @@ double pilot_estimate(const PlanContext& c, const RhoSurfTable* rho_surf, Effect
   RhoSurfTable own;
   const RhoSurfTable* rho = rho_surf;
   if (!rho) {
-    own = RhoSurfTable(*c.model, std::max(c.scene.tolerance, 1e-4), c.threads);
+    own = RhoSurfTable(*c.model, std::max(c.scene.tolerance, 1e-4), c.threads, c.options.ranks);
     rho = &own;
   }
   const double size = estimate_second_order_size(c.scene, *rho, c.angles, c.options.pilot_paths, c.threads,
-                                                 c.options.pilot_se_margin, &plan.second_order_pilot_resolution);
+                                                 c.options.pilot_se_margin, &plan.second_order_pilot_resolution,
+                                                 c.options.ranks);
   plan.second_order_piloted = true;
   plan.pilot_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return size;
@@ -275,7 +282,7 @@ GridSecondOrderPlan plan_grid_second_order(const PlanContext& c, const RhoSurfTa
   const RhoSurfTable* rho = rho_surf;
   const bool volume = scene.surface.alpha_v > 0.0;
   if (volume && !rho) {
-    own = RhoSurfTable(*c.model, std::max(scene.tolerance, 1e-4), c.threads);
+    own = RhoSurfTable(*c.model, std::max(scene.tolerance, 1e-4), c.threads, c.options.ranks);
     rho = &own;
   }
   const EmbrechtsModel& model = *c.model;
@@ -283,7 +290,7 @@ GridSecondOrderPlan plan_grid_second_order(const PlanContext& c, const RhoSurfTa
     return model.rough(w_i, w_o) + (volume ? model.volume(w_i, w_o, rho->at(w_i), rho->at(w_o)) : 0.0);
   };
   g.pilot = pilot_second_order_field(model, first, scene.seed ^ kPilotSeedSalt, g.theta_max_deg, c.options.pilot_paths,
-                                     c.threads);
+                                     c.threads, c.options.ranks);
   g.paths_per_second = g.pilot.seconds > 0.0 ? static_cast<double>(g.pilot.total_paths) / g.pilot.seconds : 0.0;
   const bool iso = model.slopes().is_isotropic();
   const SecondOrderFieldLimits limits = second_order_field_limits(g.theta_max_deg, theta_step, phi_step, iso);

@@ -76,6 +76,8 @@ struct PlanOptions {
   double pilot_se_margin = 1.0;  // standard errors added to each cell's estimate
   bool force_4d = false;   // the grid command's --4d
   int threads = 0;         // <= 0: the scene's threads, else OpenMP's default
+  // The processes that share the pilots' walks (parallel/ranks.h; collective then; null: this one alone).
+  const RankGroup* ranks = nullptr;
 };
 
 // The plan of a scene. rho_surf (optional) is the scene's table, reused by the pilot; without it the pilot builds
@@ -86,7 +88,8 @@ EffectPlan plan_effects(const Scene& scene, const PlanOptions& options = {}, con
 // the given observation angles; NaN if the slopes have no walk. se_margin multiplies the standard errors.
 double estimate_second_order_size(const Scene& scene, const RhoSurfTable& rho_surf,
                                   const std::vector<double>& observation_angles_deg, long paths_per_cell,
-                                  int threads, double se_margin = 1.0, double* resolution = nullptr);
+                                  int threads, double se_margin = 1.0, double* resolution = nullptr,
+                                  const RankGroup* ranks = nullptr);
 // resolution (optional) receives max over cells of se_c / r1_c: what the pilot can resolve. Deciding that a term
 // is below tau_2 needs a resolution below tau_2, i.e. about the paths of the real estimate at target tau_2; when
 // the pilot is coarser the estimate leans high and the planner keeps second order (the safe side).

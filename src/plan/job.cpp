@@ -91,6 +91,7 @@ JobResult run_job(const Scene& scene, const ProgressFn& progress, const JobCheck
     PlanOptions plan_options;
     plan_options.pilot_always = false;
     plan_options.threads = out.threads;
+    plan_options.ranks = checkpoint.ranks;
     out.plan = plan_effects(scene, plan_options, have_rho ? &out.rho_surf : nullptr);
   }
   const bool second_order = out.plan.enabled("second_order");
