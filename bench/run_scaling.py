@@ -132,9 +132,11 @@ def main():
                     "%.2f" % f["store_s"], "%.0f MB" % f["received_mb"] if f["received_mb"] else "-"))
         lines.append("")
     os.makedirs("bench", exist_ok=True)
-    open("bench/scaling.md", "w").write("\n".join(lines) + "\n")
     json.dump(rows, open("bench/scaling.json", "w"), indent=1)
-    print("\n".join(lines))
+    model = subprocess.run([sys.executable, os.path.join(os.path.dirname(os.path.abspath(__file__)), "scaling_model.py"),
+                            "bench/scaling.json"], capture_output=True, text=True).stdout
+    open("bench/scaling.md", "w").write("\n".join(lines) + "\n" + model)
+    print("\n".join(lines) + "\n" + model)
 
 
 main()

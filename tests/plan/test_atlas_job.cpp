@@ -14,6 +14,7 @@
 
 #include "grids/interrupt.h"
 #include "parallel/ranks.h"
+#include "thread_ranks.h"
 #include "plan/atlas_job.h"
 #include "plan/job.h"
 #include "scene/atlas_spec.h"
@@ -37,55 +38,6 @@ std::string spec_error(const std::string& text) {
   }
   return "";
 }
-
-// Ranks as threads: every collective deposits its bytes, waits for all, reads, waits again.
-struct SharedExchange {
-  explicit SharedExchange(int n) : size(n), barrier(n), slots(n) {}
-  int size;
-  std::barrier<> barrier;
-  std::vector<std::string> slots;
-};
-
-class ThreadRank : public RankGroup {
- public:
-  ThreadRank(int rank, SharedExchange& shared) : rank_(rank), shared_(shared) {}
-  int rank() const override { return rank_; }
-  int size() const override { return shared_.size; }
-  std::vector<std::string> all_gather(const std::string& mine) const override {
-    shared_.slots[rank_] = mine;
-    shared_.barrier.arrive_and_wait();
-    std::vector<std::string> out = shared_.slots;
-    shared_.barrier.arrive_and_wait();
-    return out;
-  }
-  void gather_to_root(const std::string& mine, std::vector<std::string>& all) const override {
-    all = all_gather(mine);
-    if (rank_ != 0) all.clear();
-  }
-  std::string broadcast(const std::string& from_root) const override {
-    return all_gather(rank_ == 0 ? from_root : std::string()).front();
-  }
-  bool any(bool mine) const override {
-    for (const std::string& s : all_gather(mine ? "1" : "0"))
-      if (s == "1") return true;
-    return false;
-  }
-  double max(double mine) const override {
-    std::string bytes(sizeof mine, '\0');
-    std::memcpy(bytes.data(), &mine, sizeof mine);
-    double out = mine;
-    for (const std::string& s : all_gather(bytes)) {
-      double x = 0;
-      std::memcpy(&x, s.data(), sizeof x);
-      out = std::max(out, x);
-    }
-    return out;
-  }
-
- private:
-  int rank_;
-  SharedExchange& shared_;
-};
 
 // A store in memory: some entries known at the start; records every round.
 class MemoryStore : public AtlasEntryStore {
