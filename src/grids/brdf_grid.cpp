@@ -7,6 +7,7 @@
 #include <omp.h>
 
 #include "model/geometry.h"
+#include "parallel/shared_map.h"
 #include "parallel/threads.h"
 
 namespace rb {
@@ -74,7 +75,7 @@ double sin_exact(double deg) { return deg == 90.0 ? 1.0 : std::sin(deg_to_rad(de
 }  // namespace
 
 BrdfGrid compute_brdf_grid(const EmbrechtsModel& model, const RhoSurfTable& rho_surf, const AngularAxes& axes,
-                           int threads, const std::function<void(double)>& progress) {
+                           int threads, const std::function<void(double)>& progress, const RankGroup* ranks) {
   BrdfGrid g;
   g.axes = axes;
   const size_t ni = axes.theta_i_deg.size(), no = axes.theta_o_deg.size(), np = axes.phi_deg.size();
@@ -124,10 +125,10 @@ BrdfGrid compute_brdf_grid(const EmbrechtsModel& model, const RhoSurfTable& rho_
   const bool fast = form && !form->oriented && model.params().ior.k == 0.0;
   const GaussianSlopes gaussian(fast ? form->s_x : 1.0);
 
-  const int nthreads = resolve_threads(threads);
-  // Rows in small dynamic batches: a thread that shares its core with another process takes fewer of them.
-#pragma omp parallel for schedule(dynamic, 32) num_threads(nthreads)
-  for (long row = 0; row < static_cast<long>(ni * no); ++row) {
+  // Rows one by one (dynamic: a thread that shares its core with another process takes fewer of them), shared by
+  // the ranks when there are several (row k on rank k mod N, then every rank has every row).
+  double* rows = g.rough.data();
+  shared_map(ranks, static_cast<long>(ni * no), static_cast<int>(np), threads, rows, [&](long row, double* rough) {
     const size_t i = static_cast<size_t>(row) / no, o = static_cast<size_t>(row) % no;
     const double c1 = cos_exact(axes.theta_i_deg[i]), s1 = sin_exact(axes.theta_i_deg[i]);
     const double c2 = cos_exact(axes.theta_o_deg[o]), s2 = sin_exact(axes.theta_o_deg[o]);
@@ -135,7 +136,6 @@ BrdfGrid compute_brdf_grid(const EmbrechtsModel& model, const RhoSurfTable& rho_
     const Vec3 w_i{-s1, 0.0, c1};
     const Masking m_i = model.slopes().masking(w_i);
     const Masking m_o = model.slopes().masking({s2, 0.0, c2});
-    double* rough = &g.rough[static_cast<size_t>(row) * np];
     // The kernel needs qz = cos1 + cos2 away from 0 (both directions grazing); such rows take the general path.
     if (fast && c1 + c2 > 1e-3) {
       rough_row_gaussian(model, gaussian, m_i, m_o, s1, c1, s2, c2, one_minus_cos.data(), k_phi.data(), np, rough);
@@ -143,7 +143,7 @@ BrdfGrid compute_brdf_grid(const EmbrechtsModel& model, const RhoSurfTable& rho_
       for (size_t p = 0; p < np; ++p) rough[p] = model.rough(w_i, {s2 * cos_phi[p], s2 * sin_phi[p], c2}, m_i, m_o);
     }
     if (progress && omp_get_thread_num() == 0 && row % 64 == 0) progress(static_cast<double>(row) / (ni * no));
-  }
+  });
   return g;
 }
 

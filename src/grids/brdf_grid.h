@@ -14,6 +14,8 @@
 #include "integrate/rho_surf.h"
 #include "model/embrechts.h"
 
+#include "parallel/ranks.h"
+
 namespace rb {
 
 class SecondOrderField;
@@ -63,7 +65,9 @@ struct BrdfGrid {
 };
 
 // threads <= 0: OpenMP's default. progress (optional) is called from one thread with the fraction of rows done.
+// `ranks` (parallel/ranks.h; collective; null: this process alone) share the rows; every rank gets the whole grid.
 BrdfGrid compute_brdf_grid(const EmbrechtsModel& model, const RhoSurfTable& rho_surf, const AngularAxes& axes,
-                           int threads, const std::function<void(double)>& progress = {});
+                           int threads, const std::function<void(double)>& progress = {},
+                           const RankGroup* ranks = nullptr);
 
 }  // namespace rb

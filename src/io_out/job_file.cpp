@@ -85,8 +85,8 @@ JobResult run_job_to_file(const Scene& scene, const std::string& path, const Che
     rep.checkpointed = true;
     return run_checkpointed(scene, path, checkpoint, started, progress, rep, ranks);
   }
-  // Nothing here to share (a first-order job takes milliseconds to seconds): every rank computes it, rank 0 writes.
-  JobResult job = run_job(scene, progress);
+  // A first-order job: the ranks share the grid's rows (every rank ends with the whole job), rank 0 writes.
+  JobResult job = run_job(scene, progress, JobCheckpoint{nullptr, nullptr, &ranks});
   if (!ranks.is_root()) return job;
   const auto t1 = std::chrono::steady_clock::now();
   write_result_file(path, record_of(scene, job, seconds_since(started)), content_of(job));

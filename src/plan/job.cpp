@@ -126,7 +126,8 @@ JobResult run_job(const Scene& scene, const ProgressFn& progress, const JobCheck
     const auto t0 = std::chrono::steady_clock::now();
     const AngularAxes axes = uniform_isotropic_axes(scene.brdf->theta_step(false), scene.brdf->phi_step(false));
     out.brdf = compute_brdf_grid(*out.model, out.rho_surf, axes, out.threads,
-                                 progress ? [&](double f) { progress("brdf", f); } : std::function<void(double)>{});
+                                 progress ? [&](double f) { progress("brdf", f); } : std::function<void(double)>{},
+                                 checkpoint.ranks);
     if (second_order && scene.second_order.brdf) {
       check_stop("after the first-order grid");
       add_second_order_to_grid(scene, out, {checkpoint.second_order, kBrdfFieldTable, checkpoint.stop, checkpoint.ranks});

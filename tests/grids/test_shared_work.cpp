@@ -14,11 +14,13 @@
 #include <optional>
 #include <vector>
 
+#include "grids/brdf_grid.h"
 #include "grids/interrupt.h"
 #include "grids/second_order.h"
 #include "grids/second_order_cells.h"
 #include "integrate/rho_surf.h"
 #include "model/anisotropic_gaussian_slopes.h"
+#include "model/gaussian_slopes.h"
 #include "model/geometry.h"
 #include "parallel/shared_map.h"
 #include "thread_ranks.h"
@@ -156,4 +158,22 @@ TEST_CASE("the rho_surf table and the second-order albedo curve built by shared 
       }
     CHECK(same);
   }
+}
+
+TEST_CASE("the 3D grid's rows shared by ranks equal the grid of one process") {
+  SurfaceParams p;
+  p.ior = {1.5, 0.0};
+  p.s = 0.6;
+  p.alpha_v = 0.2;
+  const EmbrechtsModel m(p, std::make_shared<GaussianSlopes>(0.6));
+  const RhoSurfTable rho(m, 1e-6, 2);
+  const AngularAxes axes = uniform_isotropic_axes(5.0, 10.0);
+  const BrdfGrid alone = compute_brdf_grid(m, rho, axes, 2);
+  const std::size_t n = axes.cells();
+  std::vector<std::vector<double>> got(3);
+  run_on_thread_ranks(3, [&](const RankGroup& g) {
+    const BrdfGrid mine = compute_brdf_grid(m, rho, axes, 1, {}, &g);
+    got[g.rank()].assign(mine.rough.data(), mine.rough.data() + n);
+  });
+  for (int r = 0; r < 3; ++r) CHECK(std::memcmp(got[r].data(), alone.rough.data(), n * sizeof(double)) == 0);
 }

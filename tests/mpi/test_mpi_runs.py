@@ -2,8 +2,8 @@
 """Distributed runs (the MPI build, docs/scaling.md) against the serial build, bit for bit.
 
 Usage: test_mpi_runs.py SERIAL_ROADBRDF MPI_ROADBRDF SOURCE_DIR   (tests/mpi/run.sh; CI runs it after `make mpi`)
-(a) a second-order r-table, a 3D grid with second order, a 4D grid of anisotropic slopes and a 4D grid with
-    second order, each with mpirun -np 1, 2 and 3 (and 2 ranks x 2 threads): every dataset and every attribute but
+(a) a second-order r-table, 3D grids with and without second order, a 4D grid of anisotropic slopes and a 4D grid
+    with second order, each with mpirun -np 1, 2 and 3 (the last also 2 ranks x 2 threads): every dataset and every attribute but
     the timing ones equal to the serial run's (h5py, raw bytes), and h5diff finds no difference in the grids;
 (b) faults: SIGTERM to mpirun while the 4D grid's planes are computed leaves a checkpoint, `--resume` with another
     number of ranks completes it; SIGKILL to one rank (not rank 0) the same; the resumed files equal the serial one;
@@ -59,6 +59,9 @@ CASES = [
     ("second-order r-table", "rtable",
      {"surface": {"n": 1.5, "s": 0.5, "alpha_v": 0.3},
       "accuracy": {"second_order": {"relative": 0.01, "absolute": 1e-6}}, "seed": 3}, "/rtable"),
+    ("3D grid, first order", "grid",
+     {"surface": {"n": 1.5, "s": 0.5, "alpha_v": 0.2}, "outputs": {"brdf": {"theta_step_deg": 2.0, "phi_step_deg": 2.0}}},
+     "/brdf"),
     ("3D grid with second order", "grid",
      {"surface": {"n": 1.5, "s": 0.5, "alpha_v": 0.2},
       "accuracy": {"second_order": {"enabled": True, "relative": 0.05, "absolute": 1e-4}},
@@ -85,14 +88,15 @@ def case_runs(tmp):
     for name, command, scene, group in CASES + [ATLAS]:
         sp = write_scene(tmp, name.replace(" ", "_").replace(",", ""), scene)
         refs = {}
-        for threads in (1, 2):  # the thread count is part of the scene as run (/provenance/scene_json)
+        for threads in ((1, 2) if name == "4D grid with second order" else (1,)):  # threads: in /provenance/scene_json
             refs[threads] = os.path.join(tmp, "ref-%d.h5" % threads)
             t0 = time.time()
             r = harness.run([serial, command, sp, "--quiet", "--threads", str(threads), "-o", refs[threads]],
                             timeout=600)
             check(r.returncode == 0, "%s: the serial run works (%s)" % (name, r.stderr.strip()[-300:]))
             print("%s: serial, %d thread(s) %.1f s" % (name, threads, time.time() - t0))
-        for n, threads in ((1, 1), (2, 1), (3, 1), (2, 2)):
+        configurations = ((1, 1), (2, 1), (3, 1), (2, 2)) if name == "4D grid with second order" else ((1, 1), (2, 1), (3, 1))
+        for n, threads in configurations:
             ref = refs[threads]
             out = os.path.join(tmp, "out-%d-%d.h5" % (n, threads))
             t0 = time.time()

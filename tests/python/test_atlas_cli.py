@@ -202,18 +202,20 @@ check(p.returncode == 0 and "R class over s (rows)" in p.stdout and "C1" in p.st
 
 # (g) interrupt and resume
 big = {"name": "big", "scene": BASE,
-       "axes": {"s": {"start": 0.2, "stop": 1.6, "count": 40}, "n": {"start": 1.3, "stop": 1.9, "count": 25}},
+       "axes": {"s": {"start": 0.2, "stop": 1.6, "count": 25}, "n": {"start": 1.3, "stop": 1.9, "count": 20}},
        "store": ["rtable", "Q0", "S1"]}
 big_path = write_json("big.json", big)
 ref, out = os.path.join(tmp, "ref.h5"), os.path.join(tmp, "big.h5")
+t0 = time.time()
 p = harness.run([binary, "atlas", big_path, "-o", ref, "--quiet"])
+ref_seconds = time.time() - t0  # the signals below come at fractions of it (slower under the sanitizers)
 check(p.returncode == 0, "uninterrupted big atlas: %s" % p.stderr)
 proc = subprocess.Popen([binary, "atlas", big_path, "-o", out, "--threads", "1", "--quiet"],
                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 deadline = time.time() + 30
 while not os.path.exists(out + ".partial") and time.time() < deadline:
     time.sleep(0.05)
-time.sleep(1.0)
+time.sleep(max(0.5, 0.4 * ref_seconds))
 proc.send_signal(signal.SIGINT)
 _, err = proc.communicate(timeout=60)
 check(proc.returncode == 130, "SIGINT: exit 130 (got %s: %s)" % (proc.returncode, err))
@@ -224,7 +226,7 @@ check(p.returncode == 2 and "--resume" in p.stderr, "without --resume: refused: 
 p = harness.run([binary, "atlas", big_path, "-o", out, "--quiet", "--resume", "--threads", "2"])
 check(p.returncode == 0 and "resumed" in p.stderr, "--resume completes: %s" % p.stderr)
 resumed = int(p.stdout.split("computed, ")[1].split(" resumed")[0]) if "computed, " in p.stdout else 0
-check(0 < resumed < 1000, "some entries came from the checkpoint (%d)" % resumed)
+check(0 < resumed < 500, "some entries came from the checkpoint (%d)" % resumed)
 check(not os.path.exists(out + ".partial"), "the checkpoint is gone")
 check(datasets(out) == datasets(ref), "resumed atlas: the same bytes in every dataset as an uninterrupted run")
 
@@ -235,7 +237,7 @@ proc = subprocess.Popen([binary, "atlas", big_path, "-o", killed, "--threads", "
 deadline = time.time() + 30
 while not os.path.exists(killed + ".partial") and time.time() < deadline:
     time.sleep(0.05)
-time.sleep(3.0)  # past the first flush (every 2 s)
+time.sleep(max(2.5, 0.8 * ref_seconds))  # past the first flush (every 2 s), before the end (1 thread)
 proc.kill()
 proc.communicate(timeout=60)
 check(not os.path.exists(killed) and os.path.exists(killed + ".partial"), "SIGKILL: no file, a checkpoint")
