@@ -230,7 +230,6 @@ void encode_brdf4d_block(const Plane4D& plane, const Axes4D& axes, const Brdf4DS
   out.specular_albedo = plane.specular_albedo[0];
   out.second_order_worst = plane.second_order_worst_relative_std_error;
   out.lobes.assign(plane.lobes, plane.lobes + nl);
-  if (out.chunks.size() < nd * nl) out.chunks.resize(nd * nl);
   out.chunks.resize(nd * nl);
   bool finite = true;
   std::uint32_t checksum = 0;  // a sum: the same in any order

@@ -69,7 +69,8 @@ Grid4DRun stream_grid4d(const JobResult& job, const Scene& scene, const Axes4D& 
       progress ? [&](double f) { progress("brdf4d", f); } : std::function<void(double)>{}, false,
       second ? &second->reflected : &run.rho, [&](std::size_t i) { return sink.has_plane(i); });
   sink.done();
-  if (stop_requested(stop)) throw Interrupted("4D grid interrupted");
+  // A distributed sink may agree on a stop while this rank waits for the others' last planes.
+  if (sink.agreed_stop() && stop_requested(stop)) throw Interrupted("4D grid interrupted");
   return run;
 }
 
