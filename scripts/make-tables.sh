@@ -26,6 +26,8 @@ MODELS=(gaussian two_gaussians learned)
 LEARNED=(--model tabulated --volume rough_diffuse --shadowing smith_height_correlated --index-prior 1.6 0.1 --weight-s1 10)
 model_args() { if [ "$1" = learned ]; then echo "${LEARNED[*]}"; else echo "--model $1"; fi; }
 ANGLES=(1 2.29 5 10)
+# The road whose luminance each fit is judged by as well (fit --road): its surface is replaced by the table.
+ROAD=$SRC/docs/road-luminance/two-lane-r3.json
 
 mkdir -p "$OUT"
 ROWS_LOG=""
@@ -42,7 +44,7 @@ for T in "${TABLES[@]}"; do
     SCENE=()
     # The scene format has Gaussian and tabulated slopes (not the two-texture mixture).
     [ "$M" = two_gaussians ] || SCENE=(--scene-out "$BASE.scene.json")
-    TWO=$("$BIN" fit "$IN" "${ARGS[@]}" --residual log -o "$BASE-fit.h5" "${SCENE[@]}" \
+    TWO=$("$BIN" fit "$IN" "${ARGS[@]}" --residual log --road "$ROAD" -o "$BASE-fit.h5" "${SCENE[@]}" \
                 --rtables-out "$BASE-rtables.h5" --scene-alpha "${ANGLES[@]}" --markdown-row)
     ROWS_LOG+=$(sed -n 1p <<< "$TWO")$'\n'
     PAR=$(sed -n 2p <<< "$TWO")
@@ -50,7 +52,7 @@ for T in "${TABLES[@]}"; do
     [ "$M" = gaussian ] && PAR=$(sed -E 's/^(.*)(\|[^|]*\|)$/\1| – | – \2/' <<< "$PAR")
     if [ "$M" = learned ]; then ROWS_LPAR+="$PAR"$'\n'; else ROWS_PAR+="$PAR"$'\n'; fi
     if [ -z "${MAKE_TABLES_ONLY:-}" ]; then
-      ROWS_Q0+=$("$BIN" fit "$IN" "${ARGS[@]}" --residual q0-weighted --markdown-row | sed -n 1p)$'\n'
+      ROWS_Q0+=$("$BIN" fit "$IN" "${ARGS[@]}" --residual q0-weighted --road "$ROAD" --markdown-row | sed -n 1p)$'\n'
       # Over-fitting check: every 5th usable cell held out, each knot count's error on the fitted and held-out cells.
       [ "$M" = learned ] && ROWS_KNOTS+=$("$BIN" fit "$IN" "${ARGS[@]}" --holdout 5 --markdown-row | sed -n '3,$p')$'\n'
     fi
@@ -66,8 +68,8 @@ if [ -n "${MAKE_TABLES_ONLY:-}" ]; then
   exit 0
 fi
 
-HEADER='| table | model | residual | rms rel. error (log) | max rel. error | S1 measured | S1 fitted | S1 diff | Q0 measured | Q0 fitted | Qd measured | Qd fitted | class measured / fitted | rms <= 10 % | S1 within 5 % |
-|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|'
+HEADER='| table | model | residual | rms rel. error (log) | max rel. error | S1 measured | S1 fitted | S1 diff | Q0 measured | Q0 fitted | Qd measured | Qd fitted | class measured / fitted | rms <= 10 % | S1 within 5 % | ΔL_avg | ΔU0 | ΔUl |
+|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|'
 
 {
   cat <<'TXT'
@@ -82,7 +84,9 @@ the rough-diffuse volume lobe with its roughness σ ∈ [0, 1] fitted, a Gaussia
 10·ln(S1 fitted / S1 measured) in the objective. "rms rel. error (log)" is sqrt(mean ln²(fitted/measured)) over the
 tabulated cells; Q0, Qd and S1 use the trapezoidal rule over the tabulated staircase for both tables. Targets:
 rms ≤ 10 %, S1 within 5 %, the class right, n ∈ [1.3, 2.0], no parameter at a bound, each fit ≤ 2 s on 2 threads
-(timings: docs/fit-data/timing.md).
+(timings: docs/fit-data/timing.md). ΔL_avg, ΔU0 and ΔUl: the road of `docs/road-luminance/two-lane-r3.json` (two
+lanes, single-sided, 30 m spacing, 10 m high) computed with the fitted table against the same road with the measured
+table (`fit --road`, the standard method: each table's r at every point), fitted / measured − 1.
 
 ## Fits with log residuals (the shipped fits: `<table>-<model>-fit.h5`, r-tables `<table>-<model>-rtables.h5`, scenes `<table>-<model>.scene.json` for gaussian and learned)
 

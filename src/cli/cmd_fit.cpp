@@ -2,7 +2,7 @@
 //                    [--smoothness X] [--weight-s1 W] [--weight-q0 W] [--holdout N] [--residual log|q0-weighted]
 //                    [--loss none|huber|cauchy] [--loss-scale X] [--shadowing NAME] [--starts N] [--threads N]
 //                    [--scene-out FILE.json] [--rtables-out FILE] [--format F] [--scene-alpha DEG...] [--quiet]
-//                    [--markdown-row]
+//                    [--road ROAD.json] [--markdown-row]
 // Fits the model to a measured r-table, or to every observation angle of a table file at once (any format of
 // io_in/rtable_files.h: .csv .txt .dat .rtb .h5; Radiance and HDF5 files carry several angles), and prints the
 // report; --rtables-out writes the fitted model's tables in any format (--format, else from the extension). Three parts: the options (parsed into FitCliOptions), the
@@ -18,6 +18,7 @@
 #include <vector>
 #include <fstream>
 #include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -25,6 +26,7 @@
 #include "cli/atlas_starts.h"
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "cli/road_run.h"
 #include "cli/validators.h"
 #include "cli/rtable_options.h"
 #include "io_in/rtable_files.h"
@@ -46,7 +48,7 @@ namespace {
 
 struct FitCliOptions {
   std::string table, output, residual = "log", loss = "none", model = "gaussian", scene_out, rtables_out,
-      shadowing = "embrechts_eq4", volume = "lambertian", format, atlas;
+      shadowing = "embrechts_eq4", volume = "lambertian", format, atlas, road;
   double loss_scale = 0.1, smoothness = -1.0, weight_s1 = 0.0, weight_q0 = 0.0;
   std::vector<double> alphas;  // empty: every angle of the file (text formats: 1 deg)
   std::vector<double> index_prior;  // empty or (mean, sigma)
@@ -99,6 +101,9 @@ void add_fit_options(CLI::App& app, FitCliOptions& opt) {
   app.add_option("--format", opt.format, std::string("format of --rtables-out: ") + kFormatHelp)->check(format_names());
   app.add_option("--scene-alpha", opt.scene_alphas,
                  "observation angles of --scene-out and --rtables-out (default 1 2.29 5 10)");
+  app.add_option("--road", opt.road, "also compare the luminance this road (a road description, as `luminance` reads "
+                                     "it; its surface is replaced) gets from each measured table and from its fit: "
+                                     "delta L_avg, U0, Ul")->check(non_empty_path());
   app.add_flag("--quiet", opt.quiet, "print only the summary lines, not the residual map");
   app.add_flag("--markdown-row", opt.markdown_row,
                "print only the rows of tables/fit-quality.md: one per table, the parameters, one per knot count tried");
@@ -190,11 +195,15 @@ void print_markdown_rows(const FitResult& fit) {
     const RoadIntegrals& f = t.fitted_integrals;
     const double ds1 = f.S1 / m.S1 - 1.0;
     fmt::print("| {} | {} | {} | {:.1f} % | {:.0f} % | {:.3f} | {:.3f} | {:+.1f} % | {:.4f} | {:.4f} | {:.4f} | {:.4f} "
-               "| {} / {} | {} | {} |\n",
+               "| {} / {} | {} | {} |",
                t.measured.name, model, fit_residual_name(fit.options.residual), 100 * t.rms_log_error,
                100 * t.max_relative_error, m.S1, f.S1, 100 * ds1, m.Q0, f.Q0, m.Qd, f.Qd, m.class_R + "/" + m.class_C,
                f.class_R + "/" + f.class_C, t.rms_log_error <= 0.10 ? "yes" : "**no**",
                std::abs(ds1) <= 0.05 ? "yes" : "**no**");
+    if (t.road)  // --road: the road's luminance from the fitted table against the measured one's
+      fmt::print(" {:+.1f} % | {:+.1f} % | {:+.1f} % |", 100 * t.road->delta_L_avg, 100 * t.road->delta_U0,
+                 100 * t.road->delta_Ul);
+    fmt::print("\n");
   }
   std::string params = fmt::format("| {} | {} |", fit.tables.front().measured.name, model);
   for (const FitParameter& p : fit.parameters) {
@@ -233,6 +242,28 @@ void write_fitted_tables_as(RtableFormat format, const std::string& path, const 
   RtableWriteOptions wo;
   wo.format = format;
   write_rtable_angles(tables, path, wo);
+}
+
+// The road's luminance from the measured table and from the fitted one, each used as a design package uses a
+// table (its r at every point of the road, the standard method): the relative differences fitted/measured - 1.
+RoadLuminanceCompare road_comparison(const RoadRun& road) {
+  return [road](const MeasuredTable& fitted, const MeasuredTable& measured) -> std::optional<RoadLuminanceDeltas> {
+    RoadRun with_measured = road, with_fitted = road;
+    with_measured.surface = surface_from_tables({measured}, "measured " + measured.name);
+    with_fitted.surface = surface_from_tables({fitted}, "fitted " + measured.name);
+    compute_luminance(with_measured);
+    compute_luminance(with_fitted);
+    const LuminanceField &m = with_measured.result.standard, &f = with_fitted.result.standard;
+    auto relative = [](double fitted_value, double measured_value) {
+      return measured_value != 0.0 ? fitted_value / measured_value - 1.0 : std::nan("");
+    };
+    RoadLuminanceDeltas d;
+    d.road = road.road.setup.name;
+    d.delta_L_avg = relative(f.L_avg, m.L_avg);
+    d.delta_U0 = relative(f.U0, m.U0);
+    d.delta_Ul = relative(f.Ul, m.Ul);
+    return d;
+  };
 }
 
 void write_fit_outputs(const FitCliOptions& opt, const FitResult& fit) {
@@ -278,6 +309,8 @@ int run_fit(const FitCliOptions& opt) {
     if (!(a > 0.0 && a < 90.0)) throw BadInput(fmt::format("--scene-alpha {} is out of range: allowed (0, 90)", a));
   FitOptions fo = fit_options_of(opt);
   const std::vector<MeasuredTable> tables = measured_tables(opt);
+  std::optional<RoadRun> road;  // read and checked before the fit: bad input costs no computation
+  if (!opt.road.empty()) road = load_road(opt.road);
   if (!opt.atlas.empty()) {
     if (opt.model != "gaussian" || opt.volume != "lambertian")
       throw BadInput("--atlas: starts a fit of --model gaussian with --volume lambertian only");
@@ -294,6 +327,7 @@ int run_fit(const FitCliOptions& opt) {
   } catch (const std::invalid_argument& e) {
     throw BadInput(e.what());
   }
+  if (road) compare_road_luminance(fit, road_comparison(*road));
   if (opt.markdown_row) print_markdown_rows(fit);
   else fmt::print("{}", format_fit_report(fit, opt.quiet));
   write_fit_outputs(opt, fit);

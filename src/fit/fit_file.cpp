@@ -1,5 +1,6 @@
 #include "fit/fit_file.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "grids/rtable.h"
@@ -87,6 +88,14 @@ void write_tables(const h5::Group& g, const FitResult& fit) {
     }
     gi.set_attribute(std::string("class_R") + suffix, cr.dump());
     gi.set_attribute(std::string("class_C") + suffix, cc.dump());
+  }
+  if (std::all_of(fit.tables.begin(), fit.tables.end(), [](const FitTableReport& t) { return t.road.has_value(); })) {
+    const h5::Group gr = g.create_group("road_luminance");
+    gr.set_attribute("road", fit.tables.front().road->road);
+    gr.set_attribute("method", std::string("standard: each table's r at every point, fitted / measured - 1"));
+    per_table(gr, "delta_L_avg", [](const FitTableReport& t) { return t.road->delta_L_avg; }, "1");
+    per_table(gr, "delta_U0", [](const FitTableReport& t) { return t.road->delta_U0; }, "1");
+    per_table(gr, "delta_Ul", [](const FitTableReport& t) { return t.road->delta_Ul; }, "1");
   }
 }
 

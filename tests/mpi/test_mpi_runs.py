@@ -130,6 +130,22 @@ def rank_pids(mpirun_pid):
     return [int(line.split()[0]) for line in r.stdout.splitlines() if distributed in line]
 
 
+# Waits (in a process of its own, so that reading a file another process writes cannot harm the test) until the
+# checkpoint records a plane, looking every 20 ms: h5py is imported once, so the signal follows within a plane.
+WATCHER = """import os, sys, time
+os.environ["HDF5_USE_FILE_LOCKING"] = "FALSE"
+import h5py
+while True:
+    try:
+        with h5py.File(sys.argv[1], "r") as f:
+            if f["checkpoint/brdf4d/planes_done"][()].sum() > 0:
+                sys.exit(0)
+    except Exception:
+        pass
+    time.sleep(0.02)
+"""
+
+
 def interrupt_distributed(args, out, n, kill_one_rank):
     """Starts `mpirun -np n roadbrdf args` and, once the checkpoint records a plane, sends SIGTERM to mpirun or
     SIGKILL to its last rank. Returns (status, stderr, (planes recorded, planes))."""
@@ -140,10 +156,12 @@ def interrupt_distributed(args, out, n, kill_one_rank):
                 os.remove(p)
         proc = subprocess.Popen(MPIRUN + ["-np", str(n), distributed] + args, stdout=subprocess.DEVNULL,
                                 stderr=subprocess.PIPE, text=True)
-        while proc.poll() is None:
-            if os.path.exists(partial) and recorded_planes(partial)[0] > 0:
-                break
-            time.sleep(0.05)
+        watcher = subprocess.Popen([sys.executable, "-c", WATCHER, partial])
+        while proc.poll() is None and watcher.poll() is None:
+            time.sleep(0.01)
+        if watcher.poll() is None:
+            watcher.kill()
+        watcher.wait()
         if proc.poll() is not None:
             proc.communicate()
             print("  the run completed before the signal (attempt %d)" % attempt)
@@ -154,6 +172,10 @@ def interrupt_distributed(args, out, n, kill_one_rank):
         else:
             proc.send_signal(signal.SIGTERM)
         _, err = proc.communicate(timeout=300)
+        if os.path.exists(out) and not os.path.exists(partial):
+            os.remove(out)
+            print("  the run completed before the signal took effect (attempt %d)" % attempt)
+            continue
         return proc.returncode, err, recorded_planes(partial) if os.path.exists(partial) else (0, 0)
     return None, "always completed first", (0, 0)
 
@@ -161,20 +183,25 @@ def interrupt_distributed(args, out, n, kill_one_rank):
 def faults(tmp):
     name, command, scene, group = CASES[3]
     scene = json.loads(json.dumps(scene))
-    scene["outputs"]["brdf"] = {"theta_step_deg": 3.0, "phi_step_deg": 3.0}
+    # 45 planes at zlib level 9, about 0.2 s a plane on 2 ranks here: mpirun passes a SIGTERM on to its ranks only
+    # about a second later (sent to the ranks themselves, it stops them within a plane), so the run must last well
+    # beyond that for the signal to come while planes are still to be computed
+    scene["outputs"]["brdf"] = {"theta_step_deg": 2.0, "phi_step_deg": 2.0}
     sp = write_scene(tmp, "faults", scene)
     ref = os.path.join(tmp, "faults-ref.h5")
-    # zlib level 6: slow chunks, so that the signal comes while the planes are computed
-    r = harness.run([serial, "grid", sp, "--quiet", "--threads", "1", "--deflate", "6", "-o", ref], timeout=900)
+    r = harness.run([serial, "grid", sp, "--quiet", "--threads", "1", "--deflate", "9", "-o", ref], timeout=900)
     check(r.returncode == 0, "faults: the serial reference runs (%s)" % r.stderr.strip()[-300:])
     out = os.path.join(tmp, "faults.h5")
-    args = ["grid", sp, "--quiet", "--threads", "1", "--deflate", "6", "-o", out]
+    args = ["grid", sp, "--quiet", "--threads", "1", "--deflate", "9", "-o", out]
     for kill_one, first, then in ((False, 2, 3), (True, 3, 1)):
         what = "SIGKILL to one of %d ranks" % first if kill_one else "SIGTERM to mpirun -np %d" % first
         status, err, (done, total) = interrupt_distributed(args, out, first, kill_one)
         print("  %s: status %s, %d of %d planes recorded" % (what, status, done, total))
         check(status is not None and status != 0, what + ": the job ends with a failure status (%s)" % status)
-        check(not os.path.exists(out) and os.path.exists(out + ".partial"), what + ": no file, a checkpoint")
+        check(not os.path.exists(out) and os.path.exists(out + ".partial"),
+              what + ": no file, a checkpoint (file %s, checkpoint %s; %r)" % (os.path.exists(out),
+                                                                           os.path.exists(out + ".partial"),
+                                                                           err.strip()[-400:]))
         check(0 < done < total, what + ": some but not all planes recorded (%d of %d)" % (done, total))
         r = mpirun(then, args, timeout=900)
         check(r.returncode == 2 and "--resume" in r.stderr, what + ": without --resume the run is refused (exit 2)")

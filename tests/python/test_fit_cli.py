@@ -4,6 +4,8 @@
 - A table computed by `roadbrdf rtable` from a scene with known parameters, fitted from its .h5 file, gives the
   scene's parameters back (noise-free: to 0.5 %), and FIT.h5 has the documented layout.
 - export converts CSV -> grid text -> CSV without changing a number; .h5 -> grid text at a chosen angle.
+- `fit --road`: the road-luminance deltas it reports and stores equal those of two `roadbrdf luminance` runs, one
+  on the measured table and one on the fitted table written by --rtables-out.
 - Bad input exits with status 2 and a message naming the problem.
 
 Usage (ctest): test_fit_cli.py ROADBRDF_BINARY SOURCE_DIR
@@ -25,6 +27,35 @@ from harness import check, run  # noqa: E402
 def read_csv(path):
     rows = [line.rstrip("\n").split(",") for line in open(path) if line.strip()]
     return np.array([[float(c) if c.strip() else np.nan for c in row[1:]] for row in rows[1:]])
+
+
+def road_deltas(binary, source, tmp):
+    """fit --road against `roadbrdf luminance` run on the measured and on the fitted table."""
+    r3 = os.path.abspath(os.path.join(source, "data", "rtables", "R3.csv"))
+    road = json.load(open(os.path.join(source, "docs", "road-luminance", "two-lane-r3.json")))
+    road["luminaires"]["photometry"] = os.path.abspath(os.path.join(source, "data", "photometry", "synthetic-road.ldt"))
+    road_file = os.path.join(tmp, "road.json")
+    json.dump(road, open(road_file, "w"))
+    fit, fitted = os.path.join(tmp, "fit-road.h5"), os.path.join(tmp, "fitted-R3.csv")
+    p = run([binary, "fit", r3, "--road", road_file, "--quiet", "-o", fit, "--rtables-out", fitted,
+             "--scene-alpha", "1"])
+    check(p.returncode == 0 and "road luminance (two-lane road" in p.stdout, f"fit --road: {p.stdout} {p.stderr}")
+    figures = {}
+    for what, surface in (("measured", {"file": r3}), ("fitted", {"file": fitted})):
+        road["surface"] = surface
+        json.dump(road, open(road_file, "w"))
+        p = run([binary, "luminance", road_file, "--json"])
+        check(p.returncode == 0, f"luminance on the {what} table: {p.stderr}")
+        figures[what] = json.loads(p.stdout)["standard"] if p.returncode == 0 else None
+    if not all(figures.values()):
+        return
+    with h5py.File(fit, "r") as f:
+        g = f["fit/road_luminance"]
+        for key, name in (("L_avg", "delta_L_avg"), ("U0", "delta_U0"), ("Ul", "delta_Ul")):
+            expected = figures["fitted"][key] / figures["measured"][key] - 1
+            got = float(g[name][0])
+            check(abs(got - expected) < 1e-6, f"{name}: fit --road {got}, luminance runs {expected}")
+            check(abs(expected) > 1e-3, f"{name}: the Gaussian fit of R3 changes the road ({expected})")
 
 
 def main():
@@ -66,6 +97,8 @@ def main():
         p = run([binary, "fit", rt, "--alpha", "5", "--quiet"])
         check(p.returncode == 0 and "alpha_obs = 5 deg" in p.stdout, f"fit at 5 deg: {p.stdout} {p.stderr}")
 
+        road_deltas(binary, source, tmp)
+
         # export round trip CSV -> grid text -> CSV, and .h5 -> grid text.
         txt, csv = os.path.join(tmp, "R1.txt"), os.path.join(tmp, "R1.csv")
         check(run([binary, "export", r1, "-o", txt]).returncode == 0, "export to txt")
@@ -87,6 +120,9 @@ def main():
         check(p.returncode == 2 and "no r-table at observation angle 3 deg" in p.stderr, f"angle: {p.stderr}")
         p = run([binary, "fit", r1, "--model", "nope"])
         check(p.returncode == 2 and "available: gaussian" in p.stderr, f"model: {p.stderr}")
+        p = run([binary, "fit", r1, "--road", os.path.join(tmp, "missing-road.json"), "-o", os.path.join(tmp, "no.h5")])
+        check(p.returncode == 2 and "missing-road.json" in p.stderr and not os.path.exists(os.path.join(tmp, "no.h5")),
+              f"missing road: {p.returncode} {p.stderr}")
     return harness.summary()
 
 
