@@ -17,6 +17,7 @@
 #include "grids/rtable.h"
 #include "integrate/rho_surf.h"
 #include "model/geometry.h"
+#include "parallel/stopwatch.h"
 
 namespace rb {
 
@@ -29,10 +30,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // (scripts/fit-penalty-study.sh, docs/fit-data/penalty-study.md) is flat from 1e-2 to 1e-1; the smallest weight of
 // that range biases the density least.
 constexpr double kDefaultSmoothness = 1e-2;
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // A point of the pre-scan and its cost.
 struct Candidate {

@@ -11,14 +11,11 @@
 #include "io_out/shared_outcome.h"
 #include "io_out/result_file.h"
 #include "model/standard_grid.h"
+#include "parallel/stopwatch.h"
 
 namespace rb {
 
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 double now_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();

@@ -14,14 +14,11 @@
 #include "io_out/shared_outcome.h"
 #include "plan/effect_plan.h"
 #include "plan/grid4d_job.h"
+#include "parallel/stopwatch.h"
 
 namespace rb {
 
 namespace {
-
-double since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
 
 // The plane records of a checkpoint (/checkpoint/brdf4d): which theta_i planes are in /brdf4d, and their
 // specular albedo (the writer's finish() needs it for every plane, also those of an earlier run).
@@ -198,7 +195,7 @@ void stream_to_writer(Brdf4DWriter& writer, PlaneRecords& rec, CheckpointFile* c
   rep.store_seconds = writer.store_seconds();
   rep.raw_bytes = writer.raw_bytes();
   rep.stored_bytes = writer.stored_bytes();
-  rep.grid_seconds = since(tg);
+  rep.grid_seconds = seconds_since(tg);
 }
 
 // A rank other than 0: its share of the planes, encoded and sent to rank 0; no file.
@@ -212,7 +209,7 @@ void stream_to_root(const JobResult& job, const Scene& scene, const Axes4D& axes
   rep.planes_resumed = sink.planes_stored_before();
   rep.exchange_seconds = sink.exchange_seconds();
   rep.encode_seconds = sink.encode_seconds();
-  rep.grid_seconds = since(tg);
+  rep.grid_seconds = seconds_since(tg);
 }
 
 // A job's own check of a reopened 4D checkpoint: the chunks of the planes recorded as written, and every chunk in
@@ -301,7 +298,7 @@ Grid4DJobReport run_grid4d_to_file(const Scene& scene_in, const std::string& pat
   const bool recorded = ranks.broadcast(cp && cp->resumed() && rtables_recorded(*cp) ? "1" : "0") == "1";
   JobResult job = rtables_of_job(scene, scene_in, cp ? &*cp : nullptr, recorded, progress, checkpoint, ranks);
   if (ranks.any(stop_requested(checkpoint.stop))) throw Interrupted("interrupted after the r-tables");
-  rep.rtable_seconds = since(t0);
+  rep.rtable_seconds = seconds_since(t0);
   rep.threads = job.threads;
   {
     // The plan of the scene as run here (run_job planned it without its grid): the 4D grid is this job's. Every
@@ -315,7 +312,7 @@ Grid4DJobReport run_grid4d_to_file(const Scene& scene_in, const std::string& pat
   }
   if (!ranks.is_root()) {
     stream_to_root(job, scene, axes, progress, checkpoint.stop, ranks, storage, rep);
-    rep.total_seconds = since(t0);
+    rep.total_seconds = seconds_since(t0);
     return rep;
   }
   job.effects.push_back("brdf4d");
@@ -329,7 +326,7 @@ Grid4DJobReport run_grid4d_to_file(const Scene& scene_in, const std::string& pat
     stream_to_writer(*writer, rec, &*cp, job, scene, axes, progress, checkpoint.stop, ranks, storage, rep);
     writer.reset();
     rec = PlaneRecords{};
-    record.wall_time_s = since(t0);
+    record.wall_time_s = seconds_since(t0);
     write_result_groups(cp->root(), record, content);  // /rtable is in the checkpoint already
     cp->commit();
   } else {
@@ -342,11 +339,11 @@ Grid4DJobReport run_grid4d_to_file(const Scene& scene_in, const std::string& pat
       none.specular_albedo.assign(axes.theta_deg.size(), 0.0);
       none.second_order_worst.assign(axes.theta_deg.size(), 0.0);
       stream_to_writer(w, none, nullptr, job, scene, axes, progress, nullptr, ranks, storage, rep);
-      record.wall_time_s = since(t0);
+      record.wall_time_s = seconds_since(t0);
     };
     write_result_file(path, record, content);
   }
-  rep.total_seconds = since(t0);
+  rep.total_seconds = seconds_since(t0);
   return rep;
 }
 

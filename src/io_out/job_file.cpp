@@ -7,14 +7,11 @@
 #include "io_out/result_file.h"
 #include "io_out/shared_outcome.h"
 #include "model/standard_grid.h"
+#include "parallel/stopwatch.h"
 
 namespace rb {
 
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // What determines the file besides the scene as run: the grid's resolved steps.
 nlohmann::json fingerprint_settings(const Scene& scene) {

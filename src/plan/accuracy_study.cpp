@@ -11,12 +11,12 @@
 #include "grids/second_order.h"
 #include "integrate/rho_surf.h"
 #include "parallel/threads.h"
+#include "parallel/stopwatch.h"
 
 namespace rb {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());

@@ -10,14 +10,11 @@
 
 #include "grids/interrupt.h"
 #include "parallel/threads.h"
+#include "parallel/stopwatch.h"
 
 namespace rb {
 
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // A round's records as bytes: per entry its index (uint64) and its record; an empty-index marker with a message when
 // an entry failed (the failure must reach every rank, or the others would wait for this one).

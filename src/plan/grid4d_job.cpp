@@ -8,14 +8,10 @@
 
 #include "grids/grid_second_order.h"
 #include "grids/interrupt.h"
+#include "parallel/stopwatch.h"
 
 namespace rb {
 
-namespace {
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-}  // namespace
 
 bool grid4d_has_second_order(const JobResult& job, const Scene& scene) {
   return grid_wants_second_order(scene) &&
