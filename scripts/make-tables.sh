@@ -143,7 +143,11 @@ TXT
 - rms log error ≤ 10 %: met by R2 (10.0 %) and R3 (8.7 %); missed by R1 (10.7 %), C1 (11.6 %), R4 (11.8 %) and
   C2 (12.5 %), i.e. by 0.7 to 2.5 points. The held-out check shows that more knots would not close the gap without
   new structure: from K = 13 to 20 the held-out error falls by only 0.2–1.2 points (and is never above the fitted
-  error by more than 1.6 points: no over-fitting). The max error per table is 30–64 %.
+  error by more than 1.6 points: no over-fitting). The max error per table is 30–64 %. Where the misses lie
+  ([docs/fit-data/residuals-by-size.md](../docs/fit-data/residuals-by-size.md)): for C1 and C2 mostly in the cells
+  printed below 10 (whole units of r·10⁴), whose squared error is 63 % and 49 % of the total (7.9 % and 10.1 % rms
+  on the other cells); for R1 and R4 in a pattern of the forward lobe that no density can follow: cells that see
+  facets of the same slope, lit at about 60° and at 85°, err in opposite directions.
 - S1 within 5 %: met by all six (−1.3 … +0.8 %), with S1 weighted in the objective (`--weight-s1 10`); the
   rms errors above include what that weight costs.
 - Class right: all six (R and C classes).
