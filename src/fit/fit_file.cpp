@@ -211,7 +211,9 @@ std::vector<std::string> fit_effects(const Scene& scene) {
 Scene fit_scene(const FitResult& fit, const std::vector<double>& observation_angles_deg) {
   Scene scene = default_scene();
   const std::string name = fit.tables.empty() ? std::string("table") : fit.tables.front().measured.name;
-  scene.name = name + "-" + fit.slope_model + (fit.surface.volume.is_lambertian() ? "" : "-" + volume_lobe_name(fit.surface.volume.type)) + "-fit";
+  scene.name = name + "-" + fit.slope_model;
+  if (!fit.surface.volume.is_lambertian()) scene.name.append("-").append(volume_lobe_name(fit.surface.volume.type));
+  scene.name.append("-fit");
   scene.surface = fit.surface;
   if (fit.slope_model != "gaussian") scene.slopes = fit.slopes;
   scene.rtable = RTableRequest{observation_angles_deg};

@@ -374,7 +374,6 @@ SecondOrderFieldPilot pilot_second_order_field(const EmbrechtsModel& model, cons
   out.nodes = ids.size();
   if (amplitude == 0.0 || ids.empty()) return out;
   const WalkSurface surface = walk_surface_of(model);
-  std::vector<double> size(ids.size(), 0.0), resolution(ids.size(), 0.0), unit(ids.size(), 0.0);
   const std::uint64_t base = (std::uint64_t{1} << 58) + (std::uint64_t{1} << 50);  // not a field stream
   const int nthreads = resolve_threads(threads);
   std::vector<double> node(3 * ids.size(), 0.0);  // (size, resolution, unit) per node
@@ -391,16 +390,11 @@ SecondOrderFieldPilot pilot_second_order_field(const EmbrechtsModel& model, cons
       out[2] = static_cast<double>(paths) * (se / q1) * (se / q1);
     }
   });
-  for (std::size_t k = 0; k < ids.size(); ++k) {
-    size[k] = node[3 * k];
-    resolution[k] = node[3 * k + 1];
-    unit[k] = node[3 * k + 2];
-  }
   double sum = 0.0;
   for (std::size_t k = 0; k < ids.size(); ++k) {
-    out.size = std::max(out.size, size[k]);
-    out.resolution = std::max(out.resolution, resolution[k]);
-    sum += unit[k];
+    out.size = std::max(out.size, node[3 * k]);
+    out.resolution = std::max(out.resolution, node[3 * k + 1]);
+    sum += node[3 * k + 2];
   }
   out.paths_for_unit_relative = sum / static_cast<double>(ids.size());
   out.total_paths = paths * static_cast<long>(ids.size());

@@ -1,12 +1,10 @@
 #pragma once
 // The cell loop of grids/second_order_cells.h over the ranks of a distributed run (parallel/ranks.h). Rank 0
 // holds the store: it tells every rank which cells an earlier run recorded (so a run may resume with any number
-// of ranks). The pending cells go in rounds of a few per thread and rank; in each round rank r estimates the
-// pending positions it owns (cyclic: neighbouring cells, which cost alike, go to different ranks), then every
-// rank receives every estimate of the round and rank 0 records them. A stop request is agreed at the end of a
-// round, so that every rank stops after the same one (Interrupted); a failure of rank 0's store ends every rank.
+// of ranks). The pending cells go in rounds of a few per thread and rank (parallel/rounds.h): every rank receives
+// every estimate of a round and rank 0 records them. A stop request is agreed at the end of a round, so that every
+// rank stops after the same one (Interrupted); a failure of rank 0's store ends every rank.
 #include <algorithm>
-#include <chrono>
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
@@ -16,6 +14,7 @@
 #include "grids/interrupt.h"
 #include "grids/second_order.h"
 #include "parallel/ranks.h"
+#include "parallel/rounds.h"
 
 namespace rb {
 
@@ -75,13 +74,18 @@ std::vector<SecondOrderCell> estimate_shared_cells(const std::vector<long>& ids,
   std::vector<long> pending;
   for (long k = 0; k < static_cast<long>(ids.size()); ++k)
     if (!known[k]) pending.push_back(k);
+  const long per_rank_round = static_cast<long>(nthreads) * ranks.size();  // items of one cell per thread and rank
   long per_thread = shared_cells::kFirstRound;
-  for (long start = 0, end = 0; start < static_cast<long>(pending.size()); start = end) {
-    const auto t0 = std::chrono::steady_clock::now();
-    end = std::min<long>(start + per_thread * nthreads * ranks.size(), static_cast<long>(pending.size()));
+  RoundSteps steps;
+  steps.first_round = static_cast<std::size_t>(per_thread * per_rank_round);
+  steps.next_round = [&](std::size_t, double slowest) {
+    per_thread = shared_cells::next_round(per_thread, slowest);
+    return static_cast<std::size_t>(per_thread * per_rank_round);
+  };
+  steps.compute = [&](std::size_t begin, std::size_t end) {
     std::vector<long> mine;
-    for (long q = start; q < end; ++q)
-      if (ranks.owns(static_cast<std::size_t>(q))) mine.push_back(pending[q]);
+    for (std::size_t q = begin; q < end; ++q)
+      if (ranks.owns(q)) mine.push_back(pending[q]);
     std::vector<char> made(mine.size(), 0);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
     for (long j = 0; j < static_cast<long>(mine.size()); ++j) {
@@ -89,34 +93,33 @@ std::vector<SecondOrderCell> estimate_shared_cells(const std::vector<long>& ids,
       cells[mine[j]] = estimate(ids[mine[j]]);
       made[j] = 1;
     }
-    per_thread = shared_cells::next_round(
-        per_thread, ranks.max(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
-    std::string bytes;
-    for (std::size_t j = 0; j < mine.size(); ++j) shared_cells::append(bytes, mine[j], made[j] != 0, cells[mine[j]]);
-    bool skipped = false;
-    std::string failure;
-    for (const std::string& from : ranks.all_gather(bytes))
+    RoundShare share;
+    for (std::size_t j = 0; j < mine.size(); ++j) shared_cells::append(share.bytes, mine[j], made[j] != 0, cells[mine[j]]);
+    return share;
+  };
+  steps.take = [&](const std::vector<std::string>& shares) {
+    RoundTaken taken;
+    for (const std::string& from : shares)
       shared_cells::for_each(from, [&](long k, bool was_made, const SecondOrderCell& c) {
         if (!was_made) {
-          skipped = true;
+          taken.incomplete = true;
           return;
         }
         cells[k] = c;
-        if (ranks.is_root() && checkpoint.store && failure.empty()) {
+        if (ranks.is_root() && checkpoint.store && taken.error.empty()) {
           try {
             checkpoint.store->record(checkpoint.table, ids[k], c);
           } catch (const std::exception& e) {
-            failure = e.what();
+            taken.error = e.what();
           }
         }
       });
-    if (ranks.any(!failure.empty())) {
-      if (!failure.empty()) throw std::runtime_error(failure);
-      throw std::runtime_error("rank 0 could not record the second-order estimates");
-    }
-    const bool more = end < static_cast<long>(pending.size());
-    if (ranks.any(skipped || (more && stop_requested(checkpoint.stop)))) throw Interrupted(what);
-  }
+    return taken;
+  };
+  const RoundsOutcome outcome = run_rounds(ranks, pending.size(), steps, checkpoint.stop);
+  if (outcome.end == RoundsEnd::failed)
+    throw std::runtime_error(outcome.error.empty() ? "rank 0 could not record the second-order estimates" : outcome.error);
+  if (outcome.end == RoundsEnd::stopped) throw Interrupted(what);
   return cells;
 }
 

@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "grids/interrupt.h"
+#include "parallel/rounds.h"
 #include "parallel/threads.h"
 #include "parallel/stopwatch.h"
 
@@ -182,36 +183,40 @@ AtlasResult run_atlas(const AtlasSpec& spec, const RankGroup& ranks, const Atlas
   const int per_thread = options.entries_per_thread > 0 ? options.entries_per_thread : (second_order ? 1 : 4);
   const std::size_t round = static_cast<std::size_t>(per_thread) * static_cast<std::size_t>(ranks.size()) *
                             static_cast<std::size_t>(ranks.max(static_cast<double>(out.threads)));
-  for (std::size_t begin = 0; begin < pending.size(); begin += round) {
-    const std::size_t end = std::min(pending.size(), begin + round);
+  RoundSteps steps;
+  steps.first_round = round;
+  steps.to_every_rank = false;  // rank 0 keeps the records
+  steps.compute = [&](std::size_t begin, std::size_t end) {
     const RoundPart mine = compute_round(spec, pending, begin, end, ranks, out.threads, doubles);
-    const std::vector<std::string> parts = ranks.gather_to_root(serialise(mine, doubles));
-    std::string error;
-    if (ranks.is_root()) {
-      RoundPart all;
-      for (const std::string& bytes : parts) {
-        RoundPart p = deserialise(bytes, doubles);
-        if (error.empty()) error = p.error;
-        all.entries.insert(all.entries.end(), p.entries.begin(), p.entries.end());
-        all.records.insert(all.records.end(), p.records.begin(), p.records.end());
-      }
-      if (error.empty()) {
-        for (std::size_t i = 0; i < all.entries.size(); ++i)
-          std::copy_n(all.records.begin() + i * doubles, doubles, out.records.begin() + all.entries[i] * doubles);
-        if (store) store->record(all.entries, all.records);
-      }
+    return RoundShare{serialise(mine, doubles), mine.error, false};
+  };
+  steps.take = [&](const std::vector<std::string>& shares) {
+    RoundPart all;
+    RoundTaken taken;
+    for (const std::string& bytes : shares) {
+      RoundPart p = deserialise(bytes, doubles);
+      if (taken.error.empty()) taken.error = p.error;
+      all.entries.insert(all.entries.end(), p.entries.begin(), p.entries.end());
+      all.records.insert(all.records.end(), p.records.begin(), p.records.end());
     }
-    if (ranks.any(!mine.error.empty() || !error.empty())) {
-      // Every rank leaves here: rank 0 with the message, the others with what they know.
-      throw SceneError(!error.empty() ? error : !mine.error.empty() ? mine.error : "an atlas entry failed on another rank");
-    }
-    out.computed += end - begin;
+    if (!taken.error.empty()) return taken;
+    for (std::size_t i = 0; i < all.entries.size(); ++i)
+      std::copy_n(all.records.begin() + i * doubles, doubles, out.records.begin() + all.entries[i] * doubles);
+    if (store) store->record(all.entries, all.records);
+    return taken;
+  };
+  steps.after_round = [&](std::size_t done) {
     if (options.progress && ranks.is_root())
-      options.progress("atlas", static_cast<double>(out.resumed + out.computed) / static_cast<double>(spec.entries));
-    if (end < pending.size() && ranks.any(stop_requested(options.stop)))
-      throw Interrupted("interrupted after " + std::to_string(out.resumed + out.computed) + " of " +
-                        std::to_string(spec.entries) + " atlas entries");
-  }
+      options.progress("atlas", static_cast<double>(out.resumed + done) / static_cast<double>(spec.entries));
+  };
+  const RoundsOutcome outcome = run_rounds(ranks, pending.size(), steps, options.stop);
+  out.computed = outcome.done;
+  // Every rank leaves with the failure: rank 0 with the message, the others with what they know.
+  if (outcome.end == RoundsEnd::failed)
+    throw SceneError(outcome.error.empty() ? "an atlas entry failed on another rank" : outcome.error);
+  if (outcome.end == RoundsEnd::stopped)
+    throw Interrupted("interrupted after " + std::to_string(out.resumed + out.computed) + " of " +
+                      std::to_string(spec.entries) + " atlas entries");
   out.seconds = seconds_since(t0);
   return out;
 }

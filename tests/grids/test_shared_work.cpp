@@ -5,6 +5,7 @@
 // every rank after the same round.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -22,6 +23,7 @@
 #include "model/anisotropic_gaussian_slopes.h"
 #include "model/gaussian_slopes.h"
 #include "model/geometry.h"
+#include "parallel/rounds.h"
 #include "parallel/shared_map.h"
 #include "thread_ranks.h"
 
@@ -81,6 +83,97 @@ TEST_CASE("shared_map gives every rank every value, for any number of ranks and 
       });
     });
     for (int r = 0; r < ranks; ++r) CHECK(std::memcmp(got[r].data(), alone.data(), alone.size() * sizeof(double)) == 0);
+  }
+}
+
+// The round driver alone: each rank's share is the positions it owns of the round, as 8-byte integers.
+RoundSteps counting_rounds(const RankGroup& g, std::vector<int>& seen, std::vector<std::size_t>& round_ends) {
+  RoundSteps steps;
+  steps.first_round = 1;
+  steps.next_round = [](std::size_t last, double) { return last + 1; };  // rounds of 1, 2, 3, ... items
+  steps.compute = [&g](std::size_t begin, std::size_t end) {
+    RoundShare share;
+    for (std::size_t q = begin; q < end; ++q)
+      if (g.owns(q)) share.bytes.append(reinterpret_cast<const char*>(&q), sizeof q);
+    return share;
+  };
+  steps.take = [&seen](const std::vector<std::string>& shares) {
+    for (const std::string& from : shares)
+      for (std::size_t at = 0; at + sizeof(std::size_t) <= from.size(); at += sizeof(std::size_t)) {
+        std::size_t q = 0;
+        std::memcpy(&q, from.data() + at, sizeof q);
+        ++seen.at(q);
+      }
+    return RoundTaken{};
+  };
+  steps.after_round = [&round_ends](std::size_t done) { round_ends.push_back(done); };
+  return steps;
+}
+
+TEST_CASE("rounds over ranks: every item taken once, rounds of the sizes asked, the same on every rank") {
+  const std::size_t n = 50;
+  for (int ranks : {1, 2, 3})
+    for (bool to_every_rank : {true, false}) {
+      std::vector<std::vector<int>> seen(ranks, std::vector<int>(n, 0));
+      std::vector<std::vector<std::size_t>> ends(ranks);
+      std::vector<RoundsOutcome> out(ranks);
+      run_on_thread_ranks(ranks, [&](const RankGroup& g) {
+        RoundSteps steps = counting_rounds(g, seen[g.rank()], ends[g.rank()]);
+        steps.to_every_rank = to_every_rank;
+        out[g.rank()] = run_rounds(g, n, steps, nullptr);
+      });
+      for (int r = 0; r < ranks; ++r) {
+        CHECK(out[r].end == RoundsEnd::complete);
+        CHECK(out[r].done == n);
+        const int expected = to_every_rank || r == 0 ? 1 : 0;  // gathered to rank 0: the others take nothing
+        CHECK(std::all_of(seen[r].begin(), seen[r].end(), [&](int c) { return c == expected; }));
+        // 1, 2, 3, ... items: the rounds end at the triangular numbers, then at n.
+        const std::vector<std::size_t> want{1, 3, 6, 10, 15, 21, 28, 36, 45, 50};
+        CHECK(ends[r] == want);
+      }
+    }
+}
+
+TEST_CASE("rounds over ranks: a failure or a stop on one rank ends every rank after the same round") {
+  const std::size_t n = 50;
+  for (int ranks : {2, 3}) {
+    // Failure: the last rank fails in the round that holds position 12 (positions 10-14); its message stays its own.
+    std::vector<RoundsOutcome> out(ranks);
+    run_on_thread_ranks(ranks, [&](const RankGroup& g) {
+      std::vector<int> seen(n, 0);
+      std::vector<std::size_t> ends;
+      RoundSteps steps = counting_rounds(g, seen, ends);
+      const auto compute = steps.compute;
+      steps.compute = [&, compute](std::size_t begin, std::size_t end) {
+        RoundShare share = compute(begin, end);
+        if (g.rank() == g.size() - 1 && begin <= 12 && 12 < end) share.error = "item 12 failed";
+        return share;
+      };
+      out[g.rank()] = run_rounds(g, n, steps, nullptr);
+    });
+    for (int r = 0; r < ranks; ++r) {
+      CHECK(out[r].end == RoundsEnd::failed);
+      CHECK(out[r].done == 10);
+      CHECK(out[r].error == (r == ranks - 1 ? "item 12 failed" : ""));
+    }
+    // Stop: rank 1 alone is asked to stop during the round of positions 6-9; every rank ends after it.
+    std::vector<std::atomic<bool>> stop(ranks);
+    std::vector<std::vector<std::size_t>> ends(ranks);
+    run_on_thread_ranks(ranks, [&](const RankGroup& g) {
+      std::vector<int> seen(n, 0);
+      RoundSteps steps = counting_rounds(g, seen, ends[g.rank()]);
+      const auto compute = steps.compute;
+      steps.compute = [&, compute](std::size_t begin, std::size_t end) {
+        if (g.rank() == 1 && begin == 6) stop[1] = true;
+        return compute(begin, end);
+      };
+      out[g.rank()] = run_rounds(g, n, steps, &stop[g.rank()]);
+    });
+    for (int r = 0; r < ranks; ++r) {
+      CHECK(out[r].end == RoundsEnd::stopped);
+      CHECK(ends[r].back() == 10);  // the round in which the stop came was taken
+      CHECK(out[r].done == 10);
+    }
   }
 }
 
