@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   // Errors: every rank of a distributed run meets the same bad input (each parses the same files; what rank 0
-  // alone checks, it shares, cli/distributed.h), so rank 0 alone reports it and every rank exits 2. A failure of
+  // alone checks, it shares, io_out/shared_outcome.h), so rank 0 alone reports it and every rank exits 2. A failure of
   // one rank alone (exit 1) ends the whole job, since the others would wait for it.
   const bool root = g_ranks->is_root();
   const auto report = [root](const std::string& line) {

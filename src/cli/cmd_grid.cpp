@@ -13,6 +13,7 @@
 #include "io_out/job_file.h"
 #include "io_out/preflight.h"
 #include "scene/overrides.h"
+#include "parallel/stopwatch.h"
 
 namespace rb::cli {
 
@@ -122,8 +123,7 @@ Action add_grid_command(CLI::App& app) {
       job = run_job_to_file(scene, opt->output, checkpoint, t0, make_progress(quiet), &report, ranks);
     });
     if (ranks.is_root())
-      print_grid_summary(job, report, std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count(),
-                         opt->output);
+      print_grid_summary(job, report, seconds_since(t1), opt->output);
     return kExitOk;
   };
 }

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <future>
 #include <exception>
 #include <thread>
 #include <mutex>
@@ -21,6 +20,7 @@
 #include "storage/background_sync.h"
 #include "io_out/chunk_codec.h"
 #include "parallel/threads.h"
+#include "parallel/stopwatch.h"
 
 namespace rb {
 
@@ -98,7 +98,7 @@ struct Brdf4DWriter::Impl {
           const auto t0 = std::chrono::steady_clock::now();
           store(job.block);
           if (job.after) job.after(plane_sum[job.block.theta_i_index]);
-          store_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          store_seconds += seconds_since(t0);
         } catch (...) {
           error = std::current_exception();
         }

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "grids/interrupt.h"
+#include "parallel/stopwatch.h"
 
 namespace rb {
 
@@ -35,7 +36,7 @@ void SharedGrid4DSink::write(const Plane4D& block) {
     encode_brdf4d_block(block, axes_, storage_, buffer_);
     buffer_.serialise(message_);
   }
-  encode_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  encode_seconds_ += seconds_since(t0);
   exchange(!local_, block.last_of_plane, false);
 }
 
@@ -62,7 +63,7 @@ void SharedGrid4DSink::exchange(bool has_block, bool at_plane_end, bool finished
     all_done_ = all_done_ && s[2] != 0;
   }
   if (stop_agreed_ && all_at_end) stop_now_ = true;
-  exchange_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  exchange_seconds_ += seconds_since(t0);
 }
 
 void SharedGrid4DSink::drain() {

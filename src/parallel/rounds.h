@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "parallel/ranks.h"
+#include "parallel/stopwatch.h"
 
 namespace rb {
 
@@ -64,7 +65,7 @@ inline RoundsOutcome run_rounds(const RankGroup& ranks, std::size_t count, const
     const std::size_t end = std::min(count, begin + size);
     const auto t0 = std::chrono::steady_clock::now();
     const RoundShare mine = steps.compute(begin, end);
-    const double slowest = ranks.max(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    const double slowest = ranks.max(seconds_since(t0));
     if (steps.next_round) size = std::max<std::size_t>(steps.next_round(size, slowest), 1);
     if (steps.to_every_rank)
       shares = ranks.all_gather(mine.bytes);

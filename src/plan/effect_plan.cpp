@@ -122,7 +122,7 @@ double estimate_second_order_size(const Scene& scene, const RhoSurfTable& rho_su
     const double theta_o = 0.5 * kPi - alpha;
     const double rho_o = volume ? rho_surf(theta_o) : 0.0;
     const double c_o = volume ? curve(theta_o) + curve_margin : 0.0;
-    std::vector<double> size(n, 0.0), resolved(n, 0.0), cells(2 * static_cast<std::size_t>(n));
+    std::vector<double> cells(2 * static_cast<std::size_t>(n));  // (size, resolution) per cell
     shared_map(ranks, n, 2, nthreads, cells.data(), [&](long cl, double* out) {
       const int c = static_cast<int>(cl);
       const size_t i = static_cast<size_t>(c) / kStandardBetaCount, j = static_cast<size_t>(c) % kStandardBetaCount;
@@ -147,13 +147,10 @@ double estimate_second_order_size(const Scene& scene, const RhoSurfTable& rho_su
       out[0] = r1 > 0.0 ? change / r1 : (change > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
       out[1] = r1 > 0.0 ? se / r1 : 0.0;
     });
-    for (int c = 0; c < n; ++c) {
-      size[c] = cells[2 * static_cast<std::size_t>(c)];
-      resolved[c] = cells[2 * static_cast<std::size_t>(c) + 1];
+    for (std::size_t c = 0; c < static_cast<std::size_t>(n); ++c) {
+      worst = std::max(worst, cells[2 * c]);
+      if (resolution) *resolution = std::max(*resolution, cells[2 * c + 1]);
     }
-    for (double v : size) worst = std::max(worst, v);
-    if (resolution)
-      for (double v : resolved) *resolution = std::max(*resolution, v);
   }
   return worst;
 }
