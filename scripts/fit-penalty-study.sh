@@ -11,8 +11,10 @@ SRC=$(cd "$(dirname "$0")/.." && pwd)
 OUT=${2:-$SRC/docs/fit-data/penalty-study.md}
 TABLES=(R1 R2 R3 R4 C1 C2)
 PENALTIES=(0.001 0.003 0.01 0.03 0.1 1)
-# The recipe of the shipped learned fits (scripts/make-tables.sh), without the hold-out.
-RECIPE=(--model tabulated --volume rough_diffuse --shadowing smith_height_correlated --index-prior 1.6 0.1 --weight-s1 10)
+# The recipe of the shipped learned fits (scripts/learned-recipe.sh), without the hold-out.
+# shellcheck source=learned-recipe.sh
+source "$(dirname "$0")/learned-recipe.sh"
+RECIPE=("${LEARNED_RECIPE[@]}")
 
 {
   echo "# Smoothness penalty of learned densities: 5-fold cross-validation"

@@ -27,8 +27,8 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Default smoothness of a learned density: the 5-fold cross-validation over the cells of the six CIE tables
-// (scripts/fit-penalty-study.sh, docs/fit-data/penalty-study.md) is flat from 1e-2 to 1e-1; the smallest weight of
-// that range biases the density least.
+// (scripts/fit-penalty-study.sh, docs/fit-data/penalty-study.md) is flat from 3e-3 to 1e-1 and falls into poorer
+// minima below; a weight inside that range, near its small end, biases the density little.
 constexpr double kDefaultSmoothness = 1e-2;
 
 // A point of the pre-scan and its cost.

@@ -57,56 +57,55 @@ bool rtables_recorded(const CheckpointFile& cp) {
   return st.has_attribute("rtables_done") && st.read_int64_attribute("rtables_done") == 1;
 }
 
-// Creates /brdf4d (or reopens it when resuming) and, with a checkpoint, its plane records; marks it ready.
-std::unique_ptr<Brdf4DWriter> open_writer(const h5::Group& root, const Axes4D& axes, const Brdf4DStorage& storage,
-                                          CheckpointFile* cp, PlaneRecords& rec,
-                                          const std::function<void(const std::string&)>& note = {}) {
+// The checkpoint's plane records. A fresh checkpoint gets them (and is marked ready); a resumed one has them read
+// back, the planes whose stored chunks fail their checksum rejected, and the result groups a killed run may have
+// left removed (the r-tables stay if they were recorded as complete).
+void open_plane_records(CheckpointFile& cp, const Axes4D& axes, PlaneRecords& rec,
+                        const std::function<void(const std::string&)>& note) {
   const std::size_t nt = axes.theta_deg.size();
   rec.done.assign(nt, 0);
   rec.specular_albedo.assign(nt, 0.0);
   rec.second_order_worst.assign(nt, 0.0);
   rec.checksum.assign(nt, 0.0);
-  if (cp && cp->resumed()) {
-    // A run killed while writing its final groups may have left some: they are written again. The r-tables stay
-    // if they were recorded as complete.
-    if (rtables_recorded(*cp))
-      cp->clear_results({"brdf4d", "rtable"});
-    else
-      cp->clear_results({"brdf4d"});
-    for (const char* name : {"brdf4d/rho_surf", "brdf4d/specular_albedo", "brdf4d/second_order_field"})
-      if (root.exists(name)) root.remove(name);
-    auto writer = std::make_unique<Brdf4DWriter>(Brdf4DWriter::Reopen{}, root, axes, storage);
-    const h5::Group st = cp->state();
-    rec.done_ds = st.open_dataset("brdf4d/planes_done");
-    rec.spec_ds = st.open_dataset("brdf4d/specular_albedo");
-    rec.worst_ds = st.open_dataset("brdf4d/second_order_worst");
-    rec.sum_ds = st.open_dataset("brdf4d/plane_checksum");
-    if (rec.done_ds.size() != nt || rec.spec_ds.size() != nt || rec.sum_ds.size() != nt || rec.worst_ds.size() != nt)
-      throw h5::Error("checkpoint " + rec.done_ds.path() + " does not match the grid's axes");
-    const std::vector<double> done = rec.done_ds.read_doubles();
-    rec.done.assign(done.begin(), done.end());
-    rec.specular_albedo = rec.spec_ds.read_doubles();
-    rec.second_order_worst = rec.worst_ds.read_doubles();
-    rec.checksum = rec.sum_ds.read_doubles();
-    const std::size_t rejected = reject_altered_planes(*cp, axes, rec);
-    for (std::size_t i = 0; i < nt; ++i)
-      if (!rec.done[i]) rec.second_order_worst[i] = 0.0;
-    if (rejected > 0 && note)
-      note("checkpoint '" + cp->path().string() + "': " + std::to_string(rejected) +
-           " recorded theta_i planes fail their checksum: they are computed again");
-    return writer;
-  }
-  auto writer = std::make_unique<Brdf4DWriter>(root, axes, storage);
-  if (cp) {
+  if (!cp.resumed()) {
     // Written whole now: later writes change raw data only.
-    const h5::Group g = cp->state().create_group("brdf4d");
+    const h5::Group g = cp.state().create_group("brdf4d");
     rec.done_ds = h5::write_dataset(g, "planes_done", {nt}, rec.done.data());
     rec.spec_ds = h5::write_dataset(g, "specular_albedo", {nt}, rec.specular_albedo.data());
     rec.worst_ds = h5::write_dataset(g, "second_order_worst", {nt}, rec.second_order_worst.data());
     rec.sum_ds = h5::write_dataset(g, "plane_checksum", {nt}, rec.checksum.data());
-    cp->mark_ready();
+    cp.mark_ready();
+    return;
   }
-  return writer;
+  cp.clear_results(rtables_recorded(cp) ? std::vector<std::string>{"brdf4d", "rtable"} : std::vector<std::string>{"brdf4d"});
+  const h5::Group root = cp.root();
+  for (const char* name : {"brdf4d/rho_surf", "brdf4d/specular_albedo", "brdf4d/second_order_field"})
+    if (root.exists(name)) root.remove(name);
+  const h5::Group st = cp.state();
+  rec.done_ds = st.open_dataset("brdf4d/planes_done");
+  rec.spec_ds = st.open_dataset("brdf4d/specular_albedo");
+  rec.worst_ds = st.open_dataset("brdf4d/second_order_worst");
+  rec.sum_ds = st.open_dataset("brdf4d/plane_checksum");
+  if (rec.done_ds.size() != nt || rec.spec_ds.size() != nt || rec.sum_ds.size() != nt || rec.worst_ds.size() != nt)
+    throw h5::Error("checkpoint " + rec.done_ds.path() + " does not match the grid's axes");
+  const std::vector<double> done = rec.done_ds.read_doubles();
+  rec.done.assign(done.begin(), done.end());
+  rec.specular_albedo = rec.spec_ds.read_doubles();
+  rec.second_order_worst = rec.worst_ds.read_doubles();
+  rec.checksum = rec.sum_ds.read_doubles();
+  const std::size_t rejected = reject_altered_planes(cp, axes, rec);
+  for (std::size_t i = 0; i < nt; ++i)
+    if (!rec.done[i]) rec.second_order_worst[i] = 0.0;
+  if (rejected > 0 && note)
+    note("checkpoint '" + cp.path().string() + "': " + std::to_string(rejected) +
+         " recorded theta_i planes fail their checksum: they are computed again");
+}
+
+// /brdf4d of a checkpoint: reopened when an earlier run of it created the group, created otherwise. Its layout
+// (with the second-order terms or not) is the plan's, the same in every run of one scene.
+std::unique_ptr<Brdf4DWriter> open_brdf4d(const h5::Group& root, const Axes4D& axes, const Brdf4DStorage& storage) {
+  if (root.exists("brdf4d")) return std::make_unique<Brdf4DWriter>(Brdf4DWriter::Reopen{}, root, axes, storage);
+  return std::make_unique<Brdf4DWriter>(root, axes, storage);
 }
 
 // The job's planes into the writer; with a checkpoint each plane is recorded once its chunks are on disk.
@@ -218,6 +217,11 @@ CheckpointCheck chunks_check(const Axes4D& axes, const std::string& path) {
   return [&axes, file = checkpoint_path_of(path)](const h5::Group& root) -> std::string {
     if (!root.exists("checkpoint/brdf4d/planes_done")) return "";
     const std::vector<double> done = root.open_dataset("checkpoint/brdf4d/planes_done").read_doubles();
+    // /brdf4d is created after the r-tables: a run may have ended before it.
+    if (!root.exists("brdf4d"))
+      return std::any_of(done.begin(), done.end(), [](double d) { return d != 0.0; })
+                 ? "theta_i planes are recorded as written but /brdf4d is missing"
+                 : "";
     return check_brdf4d_chunks(root, axes, std::vector<std::uint8_t>(done.begin(), done.end()),
                                std::filesystem::file_size(file));
   };
@@ -271,16 +275,14 @@ Grid4DJobReport run_grid4d_to_file(const Scene& scene_in, const std::string& pat
   rep.n_phi = axes.phi_deg.size();
   rep.cells = axes.cells();
   rep.ranks = ranks.size();
-  // Rank 0 takes a block from every rank per exchange: they queue for its writer thread instead of holding up
-  // the exchange.
-  const Brdf4DStorage storage{deflate_level, scene.threads, grid_wants_second_order(scene), ranks.size() + 1};
   // A distributed run always builds its file in a checkpoint (rank 0's): a lost rank must not lose the others'.
   const bool checkpointed = checkpoint.enabled || ranks.distributed();
 
-  // With a checkpoint: open it (or refuse) before any computation, and set up /brdf4d in it at once; rank 0
-  // alone, telling the others how that went. Declared in this order so that they are destroyed in reverse: the
-  // writer stores planes on its own thread, with `rec` and the checkpoint in use there, and its destructor waits
-  // for that thread; whatever ends the run early, the records and the file outlive it.
+  // With a checkpoint: open it (or refuse) and its plane records before any computation; /brdf4d once the plan
+  // has said whether the grid has second order. Rank 0 alone, telling the others how that went. Declared in this
+  // order so that they are destroyed in reverse: the writer stores planes on its own thread, with `rec` and the
+  // checkpoint in use there, and its destructor waits for that thread; whatever ends the run early, the records
+  // and the file outlive it.
   std::optional<CheckpointFile> cp;
   PlaneRecords rec;
   std::unique_ptr<Brdf4DWriter> writer;
@@ -290,7 +292,7 @@ Grid4DJobReport run_grid4d_to_file(const Scene& scene_in, const std::string& pat
                                        {"phi_step_deg", request.phi_step(true)}, {"deflate", deflate_level}};
       cp.emplace(path, run_fingerprint("grid4d", scene_in, settings), scene_to_json(scene_in).dump(),
                  checkpoint.policy, checkpoint.note, chunks_check(axes, path));
-      writer = open_writer(cp->root(), axes, storage, &*cp, rec, checkpoint.note);
+      open_plane_records(*cp, axes, rec, checkpoint.note);
     });
 
   // The r-tables. A checkpoint keeps them once written (their exact Q0/Qd integrals and, with second order, their
@@ -310,13 +312,17 @@ Grid4DJobReport run_grid4d_to_file(const Scene& scene_in, const std::string& pat
     plan_options.ranks = &ranks;
     job.plan = plan_effects(scene_in, plan_options, job_builds_rho_surf_table(scene, *job.model) ? &job.rho_surf : nullptr);
   }
+  // The planes' layout, the same on every rank: rank 0 takes a block from every rank per exchange, and they queue
+  // for its writer thread instead of holding up the exchange.
+  const Brdf4DStorage storage{deflate_level, job.threads, grid4d_has_second_order(job, scene), ranks.size() + 1};
+  if (checkpointed) run_on_root_shared(ranks, [&] { writer = open_brdf4d(cp->root(), axes, storage); });
   if (!ranks.is_root()) {
     stream_to_root(job, scene, axes, progress, checkpoint.stop, ranks, storage, rep);
     rep.total_seconds = seconds_since(t0);
     return rep;
   }
   job.effects.push_back("brdf4d");
-  mark_second_order_outputs(job.effects, grid4d_has_second_order(job, scene));
+  mark_second_order_outputs(job.effects, storage.second_order);
   const std::optional<SpectralBrdfScales> scales =
       wants_spectral_brdf(scene_in) ? spectral_brdf_scales(scene_in) : std::nullopt;
   RunRecord record = record_of(scene_in, job, 0.0);
@@ -334,7 +340,7 @@ Grid4DJobReport run_grid4d_to_file(const Scene& scene_in, const std::string& pat
     if (job.spectral_rtables) content.spectral_rtables = &*job.spectral_rtables;
     content.groups = [&](const h5::Group& root) {
       PlaneRecords none;
-      Brdf4DWriter w(root, axes, Brdf4DStorage{deflate_level, job.threads, grid4d_has_second_order(job, scene)});
+      Brdf4DWriter w(root, axes, Brdf4DStorage{storage.deflate_level, storage.threads, storage.second_order});
       none.done.assign(axes.theta_deg.size(), 0);
       none.specular_albedo.assign(axes.theta_deg.size(), 0.0);
       none.second_order_worst.assign(axes.theta_deg.size(), 0.0);

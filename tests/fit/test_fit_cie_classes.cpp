@@ -66,7 +66,7 @@ void check_class_learned(const char* name, const char* class_r, const char* clas
   o.volume = VolumeLobeType::rough_diffuse;
   o.shadowing = ShadowingCombination::smith_height_correlated;
   o.index_prior_mean = 1.6;
-  o.index_prior_sigma = 0.1;
+  o.index_prior_sigma = 0.05;
   o.weight_s1 = 10.0;
   const FitResult f = fit_rtable(t, o);
   INFO(format_fit_report(f, true));

@@ -19,7 +19,7 @@ import harness  # noqa: E402
 from harness import check, run  # noqa: E402
 
 RECIPE = ["--model", "tabulated", "--volume", "rough_diffuse", "--shadowing", "smith_height_correlated",
-          "--index-prior", "1.6", "0.1", "--weight-s1", "10", "--knots", "13"]
+          "--index-prior", "1.6", "0.05", "--weight-s1", "10", "--knots", "13"]
 
 
 def main():

@@ -54,4 +54,25 @@ with tempfile.TemporaryDirectory() as tmp:
     check(check_layout(with_so, layout) == [], "layout accepts the file with second order")
     check(check_layout(without, layout) == [], "layout accepts the file without")
 
+    # A 4D grid whose plan turns second order off (asked for without "enabled", its estimated size below tau_2):
+    # the grid is the first-order one and its file has no second-order terms.
+    smooth = {"surface": {"n": 1.5, "s": 0.02, "alpha_sc": 1e-4, "alpha_v": 0.1},
+              "outputs": {"brdf": {"theta_step_deg": 15, "phi_step_deg": 30}}, "seed": 5}
+    first_sp, auto_sp = os.path.join(tmp, "smooth1.json"), os.path.join(tmp, "smooth_auto.json")
+    json.dump(smooth, open(first_sp, "w"))
+    json.dump(dict(smooth, accuracy={"effects": "auto", "second_order": {"relative": 0.9, "brdf": True,
+                                                                          "max_paths": 4096}}), open(auto_sp, "w"))
+    first4, auto4 = os.path.join(tmp, "smooth1.h5"), os.path.join(tmp, "smooth_auto.h5")
+    run([binary, "grid", first_sp, "--4d", "--quiet", "-o", first4], check=True)
+    p = run([binary, "plan", auto_sp, "--4d"])
+    check(p.returncode == 0 and any(line.startswith("second_order") and " no " in line
+                                    for line in p.stdout.splitlines()), f"the plan turns second order off: {p.stdout}")
+    p = run([binary, "grid", auto_sp, "--4d", "--quiet", "-o", auto4])
+    check(p.returncode == 0, f"4D grid with second order planned off: exit {p.returncode} {p.stderr}")
+    if p.returncode == 0:
+        with h5py.File(auto4, "r") as f, h5py.File(first4, "r") as g:
+            check("second_order" not in f["brdf4d/terms"], "no second-order terms in /brdf4d")
+            check(np.array_equal(f["brdf4d/q"][()], g["brdf4d/q"][()]), "the first-order 4D grid")
+        check(check_layout(auto4, layout) == [], "layout accepts the 4D file")
+
 sys.exit(harness.summary())
