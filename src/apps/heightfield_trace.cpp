@@ -26,6 +26,7 @@
 #include "heightfield/model_reference.h"
 #include "heightfield/surface_synthesis.h"
 #include "model/geometry.h"
+#include "parallel/stopwatch.h"
 #include "parallel/threads.h"
 
 using namespace rb;
@@ -168,7 +169,7 @@ void run_over_fields(const Common& c, Table& table, RowsOfField&& rows_of_field)
       fmt::print("# field n={} l={} s={}{} seed={}: h in [{:.3f}, {:.3f}]\n", c.n, c.corr_length, s,
                  c.s_y > 0.0 ? fmt::format(" s_y={}", c.s_y) : std::string(), seed, f.min_height(), f.max_height());
       per_field.push_back(rows_of_field(f, s, seed));
-      fmt::print("#   {:.1f} s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      fmt::print("#   {:.1f} s\n", seconds_since(t0));
     }
     for (std::size_t r = 0; r < per_field.front().size(); ++r) {
       std::vector<Row> same_row;
@@ -334,6 +335,6 @@ int main(int argc, char** argv) {
     return 1;
   }
   fmt::print("# {} rays per row, {} thread(s), {:.1f} s\n", c.rays, rb::resolve_threads(c.threads),
-             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+             seconds_since(t0));
   return 0;
 }

@@ -9,6 +9,7 @@
 #include "cli/interrupt.h"
 #include "cli/validators.h"
 #include "io_out/atlas_file.h"
+#include "parallel/stopwatch.h"
 #include "scene/atlas_spec.h"
 #include "scene/schema.h"
 
@@ -47,7 +48,7 @@ Action add_atlas_command(CLI::App& app) {
     if (!ranks.is_root()) return kExitOk;
     if (options.progress) options.progress("done", 1.0);
     if (report.resumed > 0) fmt::print(stderr, "roadbrdf: resumed {} atlas entries from the checkpoint\n", report.resumed);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double seconds = seconds_since(t0);
     fmt::print("atlas: {} entries ({} computed, {} resumed) over {} axes, {} thread(s) x {} rank(s), {:.2f} s; wrote {}\n",
                spec.entries, result.computed, result.resumed, spec.axes.size(), result.threads, result.ranks, seconds,
                opt->output);

@@ -12,6 +12,7 @@
 #include "cli/road_run.h"
 #include "cli/validators.h"
 #include "io_out/luminance_file.h"
+#include "parallel/stopwatch.h"
 
 namespace rb::cli {
 
@@ -78,7 +79,7 @@ Action add_luminance_command(CLI::App& app) {
       prov.command = command_line();
       prov.source = run.road.photometry.string() + "; " + run.surface.description;
       prov.given_json = run.road.given.dump();
-      prov.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      prov.wall_time_s = seconds_since(t0);
       const LuminanceInputs inputs{run.surface.description, run.photometry, run.surface.angles_deg};
       write_output(opt->output, [&] { write_luminance_file(opt->output, run.road.setup, run.result, inputs, prov); });
       if (!opt->json) fmt::print("wrote {}\n", opt->output);

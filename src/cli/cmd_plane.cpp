@@ -16,6 +16,7 @@
 #include "cli/validators.h"
 #include "grids/plane_cut.h"
 #include "io_out/result_file.h"
+#include "parallel/stopwatch.h"
 #include "parallel/threads.h"
 #include "plan/effect_plan.h"
 
@@ -96,7 +97,7 @@ Action add_plane_command(CLI::App& app) {
       PlanOptions plan_options;
       plan_options.pilot_always = plan_options.pilot_explicit = false;
       const EffectPlan plan = plan_effects(scene, plan_options);
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double wall = seconds_since(t0);
       ResultContent content;
       content.plane = &cut;
       write_output(opt->output, [&] {

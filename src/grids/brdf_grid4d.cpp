@@ -10,6 +10,7 @@
 
 #include "integrate/vector_exp.h"
 #include "model/geometry.h"
+#include "parallel/stopwatch.h"
 #include "parallel/threads.h"
 
 namespace rb {
@@ -28,9 +29,6 @@ namespace {
 double cos_exact(double deg) { return deg == 90.0 ? 0.0 : std::cos(deg_to_rad(deg)); }
 double sin_exact(double deg) { return deg == 90.0 ? 1.0 : std::sin(deg_to_rad(deg)); }
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // Unit direction of polar angle theta and surface-frame azimuth phi (degrees).
 Vec3 direction(double theta_deg, double phi_deg) {

@@ -11,6 +11,7 @@
 #include "grids/second_order_cells.h"
 #include "model/geometry.h"
 #include "parallel/shared_map.h"
+#include "parallel/stopwatch.h"
 #include "parallel/threads.h"
 
 namespace rb {
@@ -196,7 +197,7 @@ void estimate_rtable_cells(const EmbrechtsModel& model, double observation_angle
     so.paths[c] = cells[c].paths;
     so.at_budget[c] = cells[c].at_budget ? 1 : 0;
   }
-  so.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  so.seconds = seconds_since(t0);
 }
 
 // The summary: the worst cell by relative standard error, the cells at the budget, the paths.

@@ -8,6 +8,7 @@
 #include "grids/second_order_cells.h"
 #include "model/geometry.h"
 #include "parallel/shared_map.h"
+#include "parallel/stopwatch.h"
 #include "parallel/threads.h"
 
 namespace rb {
@@ -348,7 +349,7 @@ SecondOrderField estimate_second_order_field(const EmbrechtsModel& model, const 
   field.axes_ = coarse.axes;
   field.value_ = std::move(coarse.value);
   field.std_error_ = std::move(coarse.std_error);
-  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rep.seconds = seconds_since(t0);
   return field;
 }
 
@@ -398,7 +399,7 @@ SecondOrderFieldPilot pilot_second_order_field(const EmbrechtsModel& model, cons
   }
   out.paths_for_unit_relative = sum / static_cast<double>(ids.size());
   out.total_paths = paths * static_cast<long>(ids.size());
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.seconds = seconds_since(t0);
   return out;
 }
 

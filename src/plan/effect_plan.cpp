@@ -13,6 +13,7 @@
 #include "grids/rtable.h"
 #include "grids/second_order.h"
 #include "grids/second_order_field.h"
+#include "parallel/stopwatch.h"
 #include "plan/second_order_size_table.h"
 #include "model/standard_grid.h"
 #include "model/geometry.h"
@@ -255,7 +256,7 @@ double pilot_estimate(const PlanContext& c, const RhoSurfTable* rho_surf, Effect
                                                  c.options.pilot_se_margin, &plan.second_order_pilot_resolution,
                                                  c.options.ranks);
   plan.second_order_piloted = true;
-  plan.pilot_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  plan.pilot_seconds = seconds_since(t0);
   return size;
 }
 

@@ -5,15 +5,13 @@
 
 #include "grids/grid_second_order.h"
 #include "grids/interrupt.h"
+#include "parallel/stopwatch.h"
 #include "plan/spectral_job.h"
 #include "parallel/threads.h"
 
 namespace rb {
 
 namespace {
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 // Second order (grids/second_order.h): the rho_surf correction once per job, then the table under error control.
 RTable rtable_with_second_order(const Scene& scene, JobResult& out, double angle_deg, const SecondOrderCheckpoint& ck) {
   if (std::find(out.effects.begin(), out.effects.end(), "second_order") == out.effects.end()) {
