@@ -84,9 +84,8 @@ Grid4DSecondOrder grid4d_second_order(const EmbrechtsModel& model, const RhoSurf
       // SecondOrderEnergy's g and reflected energy, with rho_surf as the grid has it on its axes (the values the
       // first-order planes use; the table may not exist without a volume term).
       const double a2 = rho_correction(deg_to_rad(axes.theta_deg[t]), deg_to_rad(axes.phi_deg[p]));
-      const double room = 1.0 - rho_on_axes.rho[c];
-      out.guard[c] = !(a2 > 0.0) || room >= a2 ? 1.0 : std::max(0.0, room) / a2;
-      out.reflected.rho[c] = std::clamp(rho_on_axes.rho[c] + out.guard[c] * a2, 0.0, 1.0);
+      out.guard[c] = second_order_guard(rho_on_axes.rho[c], a2);
+      out.reflected.rho[c] = second_order_reflected(rho_on_axes.rho[c], a2);
     }
   return out;
 }

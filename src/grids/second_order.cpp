@@ -94,26 +94,28 @@ double SecondOrderAlbedoCurve::max_std_error() const {
 SecondOrderEnergy::SecondOrderEnergy(const RhoSurfTable& rho_surf, const SecondOrderAlbedoCurve& albedo_2)
     : rho_surf_(rho_surf), albedo_2_(albedo_2) {}
 
-double SecondOrderEnergy::guard(double theta) const {
-  const double a2 = albedo_2_(theta);
-  if (!(a2 > 0.0)) return 1.0;
-  const double room = 1.0 - rho_surf_(theta);  // what the first order leaves
-  return room >= a2 ? 1.0 : std::max(0.0, room) / a2;
+double second_order_guard(double rho_surf, double albedo_2) {
+  if (!(albedo_2 > 0.0)) return 1.0;
+  const double room = 1.0 - rho_surf;  // what the first order leaves
+  return room >= albedo_2 ? 1.0 : std::max(0.0, room) / albedo_2;
 }
 
+double second_order_reflected(double rho_surf, double albedo_2) {
+  return std::clamp(rho_surf + second_order_guard(rho_surf, albedo_2) * albedo_2, 0.0, 1.0);
+}
+
+double SecondOrderEnergy::guard(double theta) const { return second_order_guard(rho_surf_(theta), albedo_2_(theta)); }
+
 double SecondOrderEnergy::reflected(double theta) const {
-  return std::clamp(rho_surf_(theta) + guard(theta) * albedo_2_(theta), 0.0, 1.0);
+  return second_order_reflected(rho_surf_(theta), albedo_2_(theta));
 }
 
 double SecondOrderEnergy::guard(double theta, double phi) const {
-  const double a2 = albedo_2_(theta, phi);
-  if (!(a2 > 0.0)) return 1.0;
-  const double room = 1.0 - rho_surf_(theta, phi);
-  return room >= a2 ? 1.0 : std::max(0.0, room) / a2;
+  return second_order_guard(rho_surf_(theta, phi), albedo_2_(theta, phi));
 }
 
 double SecondOrderEnergy::reflected(double theta, double phi) const {
-  return std::clamp(rho_surf_(theta, phi) + guard(theta, phi) * albedo_2_(theta, phi), 0.0, 1.0);
+  return second_order_reflected(rho_surf_(theta, phi), albedo_2_(theta, phi));
 }
 
 double SecondOrderEnergy::volume_factor(const EmbrechtsModel& model, double theta) const {

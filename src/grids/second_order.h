@@ -61,6 +61,10 @@ class SecondOrderAlbedoCurve {
 //   g(theta) = min(1, (1 - rho_surf(theta)) / (A a_2(theta))),
 // and the volume term sees reflected(theta) = rho_surf + g A a_2 <= 1. The directional albedo of all terms is then
 // at most 1 up to the statistical error of a_2; g = 1 wherever the orders fit (road dielectrics).
+// g and the reflected energy rho_surf + g A a_2 (clamped to [0, 1]) at one direction, from rho_surf and A a_2 there.
+double second_order_guard(double rho_surf, double albedo_2);
+double second_order_reflected(double rho_surf, double albedo_2);
+
 class SecondOrderEnergy {
  public:
   // Both kept by reference. A default curve (no a_2) gives g = 1 and reflected = rho_surf.
