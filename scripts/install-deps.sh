@@ -9,15 +9,27 @@ packages=(cmake g++ make pkg-config libhdf5-dev hdf5-tools libfmt-dev doctest-de
 if [ "${1:-}" = "--mpi" ]; then
   packages+=(openmpi-bin libopenmpi-dev libhdf5-openmpi-dev)
 fi
+# Readers the tests use to check that other tools read our files (xarray through h5netcdf reads the atlas as
+# labelled arrays); their recommended packages are not needed.
+readers=(python3-xarray python3-h5netcdf)
 missing=()
+missing_readers=()
+for p in "${readers[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing_readers+=("$p")
+done
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-if [ ${#missing[@]} -eq 0 ]; then
+if [ ${#missing[@]} -eq 0 ] && [ ${#missing_readers[@]} -eq 0 ]; then
   exit 0
 fi
-echo "installing: ${missing[*]}" >&2
+echo "installing: ${missing[*]} ${missing_readers[*]}" >&2
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 $SUDO apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
+if [ ${#missing[@]} -gt 0 ]; then
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+if [ ${#missing_readers[@]} -gt 0 ]; then
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing_readers[@]}" >/dev/null
+fi

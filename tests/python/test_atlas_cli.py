@@ -1,11 +1,11 @@
 #!/usr/bin/python3
-"""roadbrdf atlas and classify (docs/atlas.md), read back with h5py.
+"""roadbrdf atlas and classify (docs/atlas.md), read back with h5py and with xarray.
 
 Usage (ctest): test_atlas_cli.py ROADBRDF_BINARY SOURCE_DIR
 (a) bad specs: exit status 2, one message naming the field, no file and no checkpoint;
 (b) an atlas over four axes conforms to the layout (the independent checker) and `info` summarises it;
 (c) every dimension of every dataset of /atlas carries its dimension scale, labelled; the axes hold the spec's
-    values, the CIE grid's scales its 29 x 20 values;
+    values, the CIE grid's scales its 29 x 20 values; xarray (h5netcdf) reads every dataset as a labelled array;
 (d) 1 and 2 threads give the same bytes in every dataset;
 (e) entries equal, bit for bit, the r-table `roadbrdf rtable` computes for a scene file with the same parameters;
 (f) classify --csv gives the classes computed here from S1 = r(0, 2)/r(0, 0) of the stored r-tables with the
@@ -24,6 +24,7 @@ import time
 
 import h5py
 import numpy as np
+import xarray
 
 sys.path.insert(0, os.path.dirname(__file__))
 import harness  # noqa: E402
@@ -124,6 +125,23 @@ with h5py.File(a1, "r") as f:
     r = g["rtable"][()]
     s1_file = g["S1"][()]
     q0_file = g["Q0"][()]
+
+# (c'') xarray (through h5netcdf, which maps HDF5 dimension scales to named dimensions) reads /atlas as labelled
+# arrays: every dataset with its axes by name, the coordinates the axis values, a selection by value the raw entry.
+with xarray.open_dataset(a1, engine="h5netcdf", group="atlas") as ds, h5py.File(a1, "r") as f:
+    g = f["atlas"]
+    for name in ["rtable", "Q0", "Qd", "S1", "S2", "class_R", "class_C", "rho_surf"]:
+        labels = expected_labels.get(name, axes)
+        check(name in ds and list(ds[name].dims) == labels, "xarray: %s dims %s" % (name, ds[name].dims if name in ds else None))
+        if name in ds:
+            check(np.array_equal(ds[name].values, g[name][()]), "xarray: %s values equal the raw dataset" % name)
+    for axis in axes + ["tan_gamma", "beta_deg", "theta_deg"]:
+        check(np.array_equal(ds[axis].values, g[axis][()]), "xarray: coordinate %s holds the axis" % axis)
+    picked = ds["S1"].sel(s=1.0, n=1.6, alpha_sc_fraction=0.5, observation_angle_deg=2.29).item()
+    check(picked == g["S1"][2, 1, 0, 1], "xarray: S1 selected by axis values is the raw entry")
+    r_cell = ds["rtable"].sel(s=0.3, n=1.4, alpha_sc_fraction=1.0, observation_angle_deg=1.0, tan_gamma=2.0,
+                              beta_deg=0.0).item()
+    check(r_cell == g["rtable"][0, 0, 1, 0, 8, 0], "xarray: an r-table cell selected by tan gamma and beta")
 
 # (c') the layout's 'axes' rule: each defect is found by both checkers (check_layout.py and info's C++ one)
 def detach(f):
