@@ -104,11 +104,25 @@ if(PkgConfig_FOUND)
   pkg_check_modules(FFTW3 IMPORTED_TARGET fftw3)
 endif()
 
-# Version and commit go into every file's provenance.
+# Version and commit go into every file's provenance. A commit or a checkout makes the next build configure
+# again (CMake watches HEAD and the branch's ref), so that the commit a file records is the one that was built.
 execute_process(COMMAND git rev-parse HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                 OUTPUT_VARIABLE ROADBRDF_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT ROADBRDF_GIT_COMMIT)
   set(ROADBRDF_GIT_COMMIT "unknown")
+endif()
+execute_process(COMMAND git rev-parse --absolute-git-dir WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE _rb_git_dir OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(_rb_git_dir AND EXISTS ${_rb_git_dir}/HEAD)
+  set(_rb_git_watch ${_rb_git_dir}/HEAD)
+  execute_process(COMMAND git symbolic-ref -q HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                  OUTPUT_VARIABLE _rb_git_ref OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  foreach(_rb_f ${_rb_git_ref} packed-refs)
+    if(EXISTS ${_rb_git_dir}/${_rb_f})
+      list(APPEND _rb_git_watch ${_rb_git_dir}/${_rb_f})
+    endif()
+  endforeach()
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_rb_git_watch})
 endif()
 configure_file(src/version.h.in ${CMAKE_BINARY_DIR}/generated/version.h @ONLY)
 file(READ ${CMAKE_SOURCE_DIR}/schemas/scene.schema.json SCENE_SCHEMA_TEXT)
