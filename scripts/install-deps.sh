@@ -12,14 +12,14 @@ fi
 # Readers the tests use to check that other tools read our files (xarray through h5netcdf reads the atlas as
 # labelled arrays); their recommended packages are not needed.
 readers=(python3-xarray python3-h5netcdf)
-missing=()
-missing_readers=()
-for p in "${readers[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing_readers+=("$p")
-done
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
+# The packages of the arguments that are not installed, one per line.
+not_installed() {
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || echo "$p"
+  done
+}
+mapfile -t missing < <(not_installed "${packages[@]}")
+mapfile -t missing_readers < <(not_installed "${readers[@]}")
 if [ ${#missing[@]} -eq 0 ] && [ ${#missing_readers[@]} -eq 0 ]; then
   exit 0
 fi

@@ -1,8 +1,8 @@
 # The recipe of the shipped learned fits (docs/fit.md, "Learned densities"), sourced by make-tables.sh,
-# fit-timing.sh and fit-penalty-study.sh so that the three use one recipe: a monotone tabulated density with
-# knots chosen by AICc among 6, 9, 13, 20, the smoothness penalty of fit-penalty-study.sh, Smith height-correlated
-# shadowing of the density's own Lambda, the rough-diffuse volume lobe, a prior on n (the index of road binders and
-# aggregates, docs/fit.md "Index prior") and S1 weighted in the objective.
+# fit-timing.sh, fit-penalty-study.sh and fit-prior-study.sh so that they use one recipe: a monotone tabulated
+# density with knots chosen by AICc among 6, 9, 13, 20, the smoothness penalty of fit-penalty-study.sh, Smith
+# height-correlated shadowing of the density's own Lambda, the rough-diffuse volume lobe, a prior on n (the index
+# of road binders and aggregates, docs/fit.md "Index prior") and S1 weighted in the objective.
 LEARNED_PRIOR_MEAN=1.6
 LEARNED_PRIOR_SIGMA=0.05
 # Everything but the prior (for studies of the prior), then the whole recipe.

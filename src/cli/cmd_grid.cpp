@@ -12,8 +12,8 @@
 #include "io_out/grid4d_file.h"
 #include "io_out/job_file.h"
 #include "io_out/preflight.h"
-#include "scene/overrides.h"
 #include "parallel/stopwatch.h"
+#include "scene/overrides.h"
 
 namespace rb::cli {
 

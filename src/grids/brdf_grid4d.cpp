@@ -29,7 +29,6 @@ namespace {
 double cos_exact(double deg) { return deg == 90.0 ? 0.0 : std::cos(deg_to_rad(deg)); }
 double sin_exact(double deg) { return deg == 90.0 ? 1.0 : std::sin(deg_to_rad(deg)); }
 
-
 // Unit direction of polar angle theta and surface-frame azimuth phi (degrees).
 Vec3 direction(double theta_deg, double phi_deg) {
   const double s = sin_exact(theta_deg), c = cos_exact(theta_deg);

@@ -61,10 +61,6 @@ class SecondOrderAlbedoCurve {
 //   g(theta) = min(1, (1 - rho_surf(theta)) / (A a_2(theta))),
 // and the volume term sees reflected(theta) = rho_surf + g A a_2 <= 1. The directional albedo of all terms is then
 // at most 1 up to the statistical error of a_2; g = 1 wherever the orders fit (road dielectrics).
-// g and the reflected energy rho_surf + g A a_2 (clamped to [0, 1]) at one direction, from rho_surf and A a_2 there.
-double second_order_guard(double rho_surf, double albedo_2);
-double second_order_reflected(double rho_surf, double albedo_2);
-
 class SecondOrderEnergy {
  public:
   // Both kept by reference. A default curve (no a_2) gives g = 1 and reflected = rho_surf.
@@ -81,6 +77,10 @@ class SecondOrderEnergy {
   const RhoSurfTable& rho_surf_;
   const SecondOrderAlbedoCurve& albedo_2_;
 };
+
+// g and the reflected energy rho_surf + g A a_2 (clamped to [0, 1]) at one direction, from rho_surf and A a_2 there.
+double second_order_guard(double rho_surf, double albedo_2);
+double second_order_reflected(double rho_surf, double albedo_2);
 
 // ---- checkpoints (docs/checkpoints.md) ---------------------------------------------------------------------
 // A cell's estimate is a pure function of the scene and the cell's stream, so an estimate kept by an interrupted

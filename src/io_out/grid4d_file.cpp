@@ -12,9 +12,9 @@
 #include "io_out/result_file.h"
 #include "io_out/shared_grid4d_sink.h"
 #include "io_out/shared_outcome.h"
+#include "parallel/stopwatch.h"
 #include "plan/effect_plan.h"
 #include "plan/grid4d_job.h"
-#include "parallel/stopwatch.h"
 
 namespace rb {
 
@@ -340,7 +340,9 @@ Grid4DJobReport run_grid4d_to_file(const Scene& scene_in, const std::string& pat
     if (job.spectral_rtables) content.spectral_rtables = &*job.spectral_rtables;
     content.groups = [&](const h5::Group& root) {
       PlaneRecords none;
-      Brdf4DWriter w(root, axes, Brdf4DStorage{storage.deflate_level, storage.threads, storage.second_order});
+      Brdf4DStorage single = storage;  // one process: no other rank's blocks to queue
+      single.queued_blocks = 1;
+      Brdf4DWriter w(root, axes, single);
       none.done.assign(axes.theta_deg.size(), 0);
       none.specular_albedo.assign(axes.theta_deg.size(), 0.0);
       none.second_order_worst.assign(axes.theta_deg.size(), 0.0);
