@@ -9,10 +9,12 @@
 
 namespace rb {
 
-ChebyshevPanels::ChebyshevPanels(const std::function<double(double)>& f, std::vector<double> edges, double abs_tol)
+ChebyshevPanels::ChebyshevPanels(const std::function<double(double)>& f, std::vector<double> edges, double abs_tol,
+                                 double min_width)
     : abs_tol_(abs_tol) {
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  if (!(min_width > 0.0)) min_width = 1e-12 * (edges.back() - edges.front());
   std::vector<std::pair<double, double>> todo;
   for (size_t i = edges.size() - 1; i >= 1; --i) todo.emplace_back(edges[i - 1], edges[i]);
   constexpr int n = kDegree;
@@ -24,9 +26,8 @@ ChebyshevPanels::ChebyshevPanels(const std::function<double(double)>& f, std::ve
     Panel p{a, b, {}};
     chebyshev_coefficients(v, n, p.coeffs);
     const double tail = std::abs(p.coeffs[n]) + std::abs(p.coeffs[n - 1]) + std::abs(p.coeffs[n - 2]);
-    // A panel narrower than 1e-12 of the interval (or a runaway count) is kept as it is: f is then not smooth
-    // there at the tolerance asked, which the callers' tests would show.
-    if (tail <= 0.5 * abs_tol_ || (b - a) < 1e-12 * (edges.back() - edges.front()) || panels_.size() > 20000) {
+    // A panel below the smallest width (or a runaway count) is kept as it is (header).
+    if (tail <= 0.5 * abs_tol_ || (b - a) < min_width || panels_.size() > 20000) {
       panels_.push_back(p);
     } else {
       const double mid = 0.5 * (a + b);

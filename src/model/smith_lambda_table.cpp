@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "model/geometry.h"
 #include "model/polynomial_rules.h"
@@ -59,47 +60,16 @@ double smith_tail_from_radial(const std::function<double(double)>& w, const std:
 SmithLambdaTable::SmithLambdaTable(const std::function<double(double)>& cos_lambda, double abs_tol,
                                    const std::vector<double>& breaks) {
   const double half_pi = 0.5 * kPi;
-  abs_tol_ = abs_tol > 0.0 ? abs_tol : 1e-12 * std::min(1.0, std::max(cos_lambda(half_pi), 1e-300));
+  const double tol = abs_tol > 0.0 ? abs_tol : 1e-12 * std::min(1.0, std::max(cos_lambda(half_pi), 1e-300));
   std::vector<double> edges = {0.0, 0.125 * kPi, 0.25 * kPi, 0.375 * kPi, half_pi};
   for (double b : breaks)
     if (b > 0.0 && b < half_pi) edges.push_back(b);
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  std::vector<std::pair<double, double>> todo;
-  for (size_t i = edges.size() - 1; i >= 1; --i) todo.emplace_back(edges[i - 1], edges[i]);
-  constexpr int n = kDegree;
-  while (!todo.empty()) {
-    auto [a, b] = todo.back();
-    todo.pop_back();
-    double f[n + 1];
-    for (int j = 0; j <= n; ++j) f[j] = cos_lambda(0.5 * (a + b) - 0.5 * (b - a) * std::cos(kPi * j / n));
-    Panel p{a, b, {}};
-    chebyshev_coefficients(f, n, p.coeffs);
-    const double tail = std::abs(p.coeffs[n]) + std::abs(p.coeffs[n - 1]) + std::abs(p.coeffs[n - 2]);
-    if (tail <= 0.5 * abs_tol_ || (b - a) < 1e-10 || panels_.size() > 20000) {
-      panels_.push_back(p);
-    } else {
-      const double mid = 0.5 * (a + b);
-      todo.emplace_back(mid, b);
-      todo.emplace_back(a, mid);
-    }
-  }
-  std::sort(panels_.begin(), panels_.end(), [](const Panel& x, const Panel& y) { return x.a < y.a; });
+  table_ = ChebyshevPanels(cos_lambda, std::move(edges), tol, 1e-10);
 }
 
 double SmithLambdaTable::cos_lambda(double theta) const {
-  if (panels_.empty()) return 0.0;
-  theta = std::clamp(theta, 0.0, 0.5 * kPi);
-  auto it = std::upper_bound(panels_.begin(), panels_.end(), theta, [](double t, const Panel& p) { return t < p.a; });
-  const Panel& p = (it == panels_.begin()) ? panels_.front() : *(it - 1);
-  const double x = std::clamp((2.0 * theta - (p.a + p.b)) / (p.b - p.a), -1.0, 1.0);
-  double b1 = 0.0, b2 = 0.0;
-  for (int k = kDegree; k >= 1; --k) {
-    const double b0 = 2.0 * x * b1 - b2 + p.coeffs[k];
-    b2 = b1;
-    b1 = b0;
-  }
-  return std::max(x * b1 - b2 + p.coeffs[0], 0.0);
+  if (table_.panel_count() == 0) return 0.0;
+  return std::max(table_(std::clamp(theta, 0.0, 0.5 * kPi)), 0.0);
 }
 
 Masking SmithLambdaTable::masking(double cos_theta) const {

@@ -7,6 +7,7 @@
 #include <functional>
 #include <vector>
 
+#include "model/chebyshev_panels.h"
 #include "model/shadowing.h"
 
 namespace rb {
@@ -25,18 +26,11 @@ class SmithLambdaTable {
   // Masking statistics for cos(theta) in [0, 1] (clamped).
   Masking masking(double cos_theta) const;
 
-  int panel_count() const { return static_cast<int>(panels_.size()); }
-  double tolerance() const { return abs_tol_; }
-
-  static constexpr int kDegree = 16;
+  int panel_count() const { return table_.panel_count(); }
+  double tolerance() const { return table_.tolerance(); }
 
  private:
-  struct Panel {
-    double a, b;
-    double coeffs[kDegree + 1];
-  };
-  std::vector<Panel> panels_;
-  double abs_tol_ = 0.0;
+  ChebyshevPanels table_;
 };
 
 // T(mu) of (T-radial) for a radial density w(r) that is smooth between consecutive entries of `nodes` (sorted,
