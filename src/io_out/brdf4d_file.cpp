@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "io_out/checkpoint_file.h"
+#include "io_out/dataset_writing.h"
 #include "io_out/groups.h"
 #include "storage/background_sync.h"
 #include "io_out/chunk_codec.h"
@@ -30,13 +31,6 @@ namespace {
 constexpr const char* kDatasetPaths[5] = {"q", "terms/rough", "terms/volume", "terms/second_order",
                                           "terms/second_order_stderr"};
 int dataset_count(const h5::Group& brdf4d) { return brdf4d.exists("terms/second_order") ? 5 : 3; }
-
-h5::Dataset axis(const h5::Group& g, const char* name, const std::vector<double>& v) {
-  h5::Dataset d = h5::write_dataset(g, name, {v.size()}, v.data());
-  d.set_units("deg");
-  h5::make_scale(d, name);
-  return d;
-}
 
 }  // namespace
 
@@ -155,10 +149,10 @@ Brdf4DWriter::Brdf4DWriter(const h5::Group& root, const Axes4D& axes, const Brdf
   s.group.set_attribute("phi_convention",
                         "phi_i, phi_o: azimuths of w_i and w_o in the surface frame (0 = x axis, counter-clockwise "
                         "seen from above); the model azimuth of the 3D grid is 180 - (phi_o - phi_i)");
-  s.theta_i = axis(s.group, "theta_i_deg", axes.theta_deg);
-  s.phi_i = axis(s.group, "phi_i_deg", axes.phi_deg);
-  s.theta_o = axis(s.group, "theta_o_deg", axes.theta_deg);
-  s.phi_o = axis(s.group, "phi_o_deg", axes.phi_deg);
+  s.theta_i = write_scale_1d(s.group, "theta_i_deg", axes.theta_deg, "deg");
+  s.phi_i = write_scale_1d(s.group, "phi_i_deg", axes.phi_deg, "deg");
+  s.theta_o = write_scale_1d(s.group, "theta_o_deg", axes.theta_deg, "deg");
+  s.phi_o = write_scale_1d(s.group, "phi_o_deg", axes.phi_deg, "deg");
   const hsize_t nt = axes.theta_deg.size(), np = axes.phi_deg.size();
   h5::DatasetOptions opt;
   opt.chunk = {1, 1, nt, np};

@@ -5,34 +5,19 @@
 
 #include "io_out/chunk_codec.h"
 #include "io_out/chunk_pipeline.h"
+#include "io_out/dataset_writing.h"
 #include "io_out/groups.h"
 #include "parallel/threads.h"
 #include "storage/background_sync.h"
 
 namespace rb {
 
-namespace {
-void require_finite(const std::vector<double>& v, const char* what) {
-  for (double x : v)
-    if (!std::isfinite(x)) throw std::runtime_error(std::string("internal error: non-finite value in ") + what);
-}
-
-h5::Dataset write_1d(const h5::Group& g, const std::string& name, const std::vector<double>& v, const char* units) {
-  h5::Dataset d = h5::write_dataset(g, name, {v.size()}, v.data());
-  d.set_units(units);
-  return d;
-}
-}  // namespace
-
 void write_brdf_group(const h5::Group& root, const BrdfGrid& grid, int threads) {
   const h5::Group g = root.create_group("brdf");
   const size_t ni = grid.axes.theta_i_deg.size(), no = grid.axes.theta_o_deg.size(), np = grid.axes.phi_deg.size();
-  const h5::Dataset d_ti = write_1d(g, "theta_i_deg", grid.axes.theta_i_deg, "deg");
-  const h5::Dataset d_to = write_1d(g, "theta_o_deg", grid.axes.theta_o_deg, "deg");
-  const h5::Dataset d_phi = write_1d(g, "phi_deg", grid.axes.phi_deg, "deg");
-  h5::make_scale(d_ti, "theta_i_deg");
-  h5::make_scale(d_to, "theta_o_deg");
-  h5::make_scale(d_phi, "phi_deg");
+  const h5::Dataset d_ti = write_scale_1d(g, "theta_i_deg", grid.axes.theta_i_deg, "deg");
+  const h5::Dataset d_to = write_scale_1d(g, "theta_o_deg", grid.axes.theta_o_deg, "deg");
+  const h5::Dataset d_phi = write_scale_1d(g, "phi_deg", grid.axes.phi_deg, "deg");
   // Chunks of whole phi rows for a block of theta_o: users slice by (theta_i, theta_o) pairs.
   h5::DatasetOptions opt;
   opt.chunk = {1, std::min<hsize_t>(no, 64), np};
@@ -106,13 +91,10 @@ void write_brdf_group(const h5::Group& root, const BrdfGrid& grid, int threads) 
   h5::attach_scale(d_spec, 0, d_ti);
 }
 
-
 void write_spectral_brdf_group(const h5::Group& root, const SpectralBrdfScales& s, const std::string& grid) {
   const size_t nl = s.wavelength_nm.size();
   const h5::Group g = root.open_group(grid).create_group("spectral");
-  h5::Dataset d_l = h5::write_dataset(g, "wavelength_nm", {nl}, s.wavelength_nm.data());
-  d_l.set_units("nm");
-  h5::make_scale(d_l, "wavelength_nm");
+  const h5::Dataset d_l = write_scale_1d(g, "wavelength_nm", s.wavelength_nm, "nm");
   const std::vector<std::pair<const char*, const std::vector<double>*>> columns{
       {"alpha_v", &s.alpha_v}, {"volume_scale", &s.volume_scale}, {"weight", &s.weight}};
   for (const auto& [name, data] : columns) {

@@ -4,23 +4,12 @@
 #include <cstdint>
 #include <stdexcept>
 
+#include "io_out/dataset_writing.h"
 #include "storage/atomic_file.h"
 
 namespace rb {
 
 namespace {
-
-void require_finite(const std::vector<double>& v, const char* what) {
-  for (const double x : v)
-    if (!std::isfinite(x)) throw std::runtime_error(std::string("internal error: non-finite value in ") + what);
-}
-
-h5::Dataset scale(const h5::Group& g, const std::string& name, const std::vector<double>& v, const char* units) {
-  h5::Dataset d = h5::write_dataset(g, name, {v.size()}, v.data());
-  d.set_units(units);
-  h5::make_scale(d, name);
-  return d;
-}
 
 struct Scales {
   h5::Dataset observer, x, y;
@@ -29,8 +18,7 @@ struct Scales {
 h5::Dataset per_observer(const h5::Group& g, const std::string& name, const std::vector<double>& v, const char* units,
                          const Scales& s) {
   require_finite(v, name.c_str());
-  h5::Dataset d = h5::write_dataset(g, name, {v.size()}, v.data());
-  d.set_units(units);
+  h5::Dataset d = write_1d(g, name, v, units);
   h5::attach_scale(d, 0, s.observer);
   return d;
 }
@@ -108,7 +96,8 @@ void write_luminance_file(const std::string& path, const RoadSetup& setup, const
         observer_y.push_back(o.eye.y);
         lanes.push_back(o.lane);
       }
-      Scales s{scale(g, "observer_y_m", observer_y, "m"), scale(g, "x_m", r.grid.x_m, "m"), scale(g, "y_m", r.grid.y_m, "m")};
+      Scales s{write_scale_1d(g, "observer_y_m", observer_y, "m"), write_scale_1d(g, "x_m", r.grid.x_m, "m"),
+               write_scale_1d(g, "y_m", r.grid.y_m, "m")};
       std::vector<std::int64_t> lane_of_y(r.grid.lane_of_y.begin(), r.grid.lane_of_y.end());
       const h5::Dataset d_lane = h5::write_dataset(g, "lane_of_y", {lane_of_y.size()}, lane_of_y.data());
       d_lane.set_units("1");

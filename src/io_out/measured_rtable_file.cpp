@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <stdexcept>
 
+#include "io_out/dataset_writing.h"
 #include "storage/atomic_file.h"
 
 namespace rb {
@@ -26,13 +27,6 @@ void check_tables(const std::vector<MeasuredTable>& tables) {
       if (!std::isnan(v) && !(std::isfinite(v) && v >= 0.0))
         throw std::invalid_argument("HDF5 export: r must be finite and >= 0 (or missing)");
   }
-}
-
-h5::Dataset scale_1d(const h5::Group& g, const std::string& name, const std::vector<double>& v, const char* units) {
-  h5::Dataset d = h5::write_dataset(g, name, {v.size()}, v.data());
-  d.set_units(units);
-  h5::make_scale(d, name);
-  return d;
 }
 
 }  // namespace
@@ -60,9 +54,9 @@ void write_measured_rtable_file(const std::string& path, const std::vector<Measu
       root.set_attribute("file_kind", std::string(kMeasuredRtableKind));
       const h5::Group g = root.create_group("rtable");
       g.set_attribute("name", first.name);
-      const h5::Dataset d_a = scale_1d(g, "observation_angle_deg", alpha, "deg");
-      const h5::Dataset d_t = scale_1d(g, "tan_gamma", first.tan_gamma, "1");
-      const h5::Dataset d_b = scale_1d(g, "beta_deg", first.beta_deg, "deg");
+      const h5::Dataset d_a = write_scale_1d(g, "observation_angle_deg", alpha, "deg");
+      const h5::Dataset d_t = write_scale_1d(g, "tan_gamma", first.tan_gamma, "1");
+      const h5::Dataset d_b = write_scale_1d(g, "beta_deg", first.beta_deg, "deg");
       const h5::Dataset d_r = h5::write_dataset(g, "r", {na, nt, nb}, r.data());
       d_r.set_units("sr^-1");
       const h5::Dataset d_m = h5::write_dataset(g, "tabulated", {na, nt, nb}, tabulated.data());

@@ -5,23 +5,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io_out/dataset_writing.h"
 #include "io_out/groups.h"
 #include "model/standard_grid.h"
 
 namespace rb {
 
 namespace {
-
-void require_finite(const std::vector<double>& v, const char* what) {
-  for (double x : v)
-    if (!std::isfinite(x)) throw std::runtime_error(std::string("internal error: non-finite value in ") + what);
-}
-
-h5::Dataset write_1d(const h5::Group& g, const std::string& name, const std::vector<double>& v, const char* units) {
-  h5::Dataset d = h5::write_dataset(g, name, {v.size()}, v.data());
-  d.set_units(units);
-  return d;
-}
 
 // /rtable/terms/second_order and its standard error (present together, only when computed), with the summary
 // of the error control as attributes of second_order: the worst cell over all tables and the budget.
@@ -89,9 +79,7 @@ void write_spectral_datasets(const h5::Group& root, const std::vector<double>& l
   const size_t nl = lambda.size();
   const h5::Group rt = root.open_group("rtable");
   const h5::Group g = rt.create_group("spectral");
-  h5::Dataset d_l = h5::write_dataset(g, "wavelength_nm", {nl}, lambda.data());
-  d_l.set_units("nm");
-  h5::make_scale(d_l, "wavelength_nm");
+  const h5::Dataset d_l = write_scale_1d(g, "wavelength_nm", lambda, "nm");
   h5::Dataset d_w = h5::write_dataset(g, "weight", {nl}, weight.data());
   d_w.set_units("1");
   h5::attach_scale(d_w, 0, d_l);
@@ -134,12 +122,9 @@ void write_rtable_group(const h5::Group& root, const std::vector<RTable>& tables
   }
   require_finite(r, "/rtable/r");
   const std::vector<hsize_t> shape{na, nt, nb};
-  const h5::Dataset d_alpha = write_1d(g, "observation_angle_deg", angles, "deg");
-  const h5::Dataset d_tan = write_1d(g, "tan_gamma", {kStandardTanGamma.begin(), kStandardTanGamma.end()}, "1");
-  const h5::Dataset d_beta = write_1d(g, "beta_deg", {kStandardBetaDeg.begin(), kStandardBetaDeg.end()}, "deg");
-  h5::make_scale(d_alpha, "observation_angle_deg");
-  h5::make_scale(d_tan, "tan_gamma");
-  h5::make_scale(d_beta, "beta_deg");
+  const h5::Dataset d_alpha = write_scale_1d(g, "observation_angle_deg", angles, "deg");
+  const h5::Dataset d_tan = write_scale_1d(g, "tan_gamma", {kStandardTanGamma.begin(), kStandardTanGamma.end()}, "1");
+  const h5::Dataset d_beta = write_scale_1d(g, "beta_deg", {kStandardBetaDeg.begin(), kStandardBetaDeg.end()}, "deg");
   auto attach3 = [&](const h5::Dataset& d) {
     h5::attach_scale(d, 0, d_alpha);
     h5::attach_scale(d, 1, d_tan);
