@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The width of the index prior of the learned fits: the shipped recipe (scripts/learned-recipe.sh) with the prior
 # n ~ N(mean, sigma^2) for several sigma, on every CIE table: the fitted n, the rms log error, S1 and the parameters
-# at a bound. Writes docs/fit-data/prior-study.md (or OUT); docs/fit.md "Index prior" explains the choice.
+# at a bound, read from each fit's file (scripts/fit_summary.py). Writes docs/fit-data/prior-study.md (or OUT);
+# docs/fit.md "Index prior" explains the choice.
 #
 # usage: scripts/fit-prior-study.sh ROADBRDF_BINARY [OUT]
 set -euo pipefail
@@ -12,6 +13,9 @@ TABLES=(R1 R2 R3 R4 C1 C2)
 SIGMAS=(0.1 0.05 0.03)
 # shellcheck source=learned-recipe.sh
 source "$(dirname "$0")/learned-recipe.sh"
+SUMMARY="$(dirname "$0")/fit_summary.py"
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
 mkdir -p "$(dirname "$OUT")"
 {
   echo "# Index prior of the learned fits: its width"
@@ -24,19 +28,9 @@ mkdir -p "$(dirname "$OUT")"
   echo "|---|---|---|---|---|---|---|---|"
   for S in "${SIGMAS[@]}"; do
     for T in "${TABLES[@]}"; do
-      ROWS=$("$BIN" fit "$SRC/data/rtables/$T.csv" "${LEARNED_WITHOUT_PRIOR[@]}" --index-prior "$LEARNED_PRIOR_MEAN" "$S" \
-             --markdown-row)
-      # Row 1: | T | model | residual | rms | max | S1 m | S1 f | S1 diff | ... | rms <= 10 % | ...
-      # Row 2: | T | model | n ± u | alpha_sc | alpha_v | f | sigma | K | at a bound |
-      R1=$(sed -n 1p <<< "$ROWS")
-      R2=$(sed -n 2p <<< "$ROWS")
-      RMS=$(awk -F'|' '{gsub(/^ +| +$/, "", $5); print $5}' <<< "$R1")
-      S1D=$(awk -F'|' '{gsub(/^ +| +$/, "", $9); print $9}' <<< "$R1")
-      OK=$(awk -F'|' '{gsub(/^ +| +$/, "", $15); print $15}' <<< "$R1")
-      N=$(awk -F'|' '{gsub(/^ +| +$/, "", $4); print $4}' <<< "$R2")
-      BOUND=$(awk -F'|' '{gsub(/^ +| +$/, "", $(NF-1)); print $(NF-1)}' <<< "$R2")
-      NV=${N%% *}
-      IN=$(awk -v n="$NV" 'BEGIN{print (n >= 1.3 && n <= 2.0) ? "yes" : "**no**"}')
+      "$BIN" fit "$SRC/data/rtables/$T.csv" "${LEARNED_WITHOUT_PRIOR[@]}" --index-prior "$LEARNED_PRIOR_MEAN" "$S" \
+        --quiet -o "$WORK/fit.h5" > /dev/null
+      IFS=$'\t' read -r N IN RMS OK S1D BOUND < <("$SUMMARY" "$WORK/fit.h5" n n_ok rms rms_ok s1_diff bound)
       echo "| $S | $T | $N | $RMS | $S1D | $IN | $OK | $BOUND |"
     done
   done

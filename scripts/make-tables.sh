@@ -147,7 +147,11 @@ TXT
   ([docs/fit-data/residuals-by-size.md](../docs/fit-data/residuals-by-size.md)): for C1 and C2 mostly in the cells
   printed below 10 (whole units of r·10⁴), whose squared error is 63 % and 46 % of the total (7.9 % and 10.6 % rms
   on the other cells); for R1, R2 and R4 in a pattern of the forward lobe that no density can follow: cells that
-  see facets of the same slope, lit at about 60° and at 85°, err in opposite directions.
+  see facets of the same slope, lit at about 60° and at 85°, err in opposite directions. No setting of this model
+  reaches the target on those five tables ([docs/fit-data/floor-study.md](../docs/fit-data/floor-study.md)): with
+  the most flexible density it has (40 knots, no smoothness penalty) and the recipe's prior, R1, R2, R4, C1 and C2
+  end at 10.5, 10.3, 11.6, 10.1 and 11.7 %; with n free as well, R1, R4, C1 and C2 stay above 10 % (R1 with n at
+  its bound 3), and R2 reaches 9.5 % only with n = 2.84.
 - S1 within 5 %: met by all six (−1.8 … +0.7 %), with S1 weighted in the objective (`--weight-s1 10`); the
   rms errors above include what that weight costs.
 - Class right: all six (R and C classes).
