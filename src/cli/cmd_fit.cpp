@@ -1,4 +1,5 @@
-// roadbrdf fit TABLE [-o FIT.h5] [--alpha DEG...] [--model NAME] [--volume lambertian|rough_diffuse] [--knots K]
+// roadbrdf fit TABLE [-o FIT.h5] [--alpha DEG...] [--model NAME] [--volume lambertian|rough_diffuse]
+//                    [--single-scattering] [--knots K]
 //                    [--smoothness X] [--weight-s1 W] [--weight-q0 W] [--holdout N] [--residual log|q0-weighted]
 //                    [--loss none|huber|cauchy] [--loss-scale X] [--shadowing NAME] [--starts N] [--threads N]
 //                    [--scene-out FILE.json] [--rtables-out FILE] [--format F] [--scene-alpha DEG...] [--quiet]
@@ -54,7 +55,7 @@ struct FitCliOptions {
   std::vector<double> index_prior;  // empty or (mean, sigma)
   int starts = 3, threads = 2, knots = 0, holdout = 0, holdout_offset = 1;
   std::vector<double> scene_alphas{1.0, 2.29, 5.0, 10.0};
-  bool quiet = false, markdown_row = false;
+  bool quiet = false, markdown_row = false, single_scattering = false;
 };
 
 void add_fit_options(CLI::App& app, FitCliOptions& opt) {
@@ -69,6 +70,9 @@ void add_fit_options(CLI::App& app, FitCliOptions& opt) {
                                        "(a density learned from the table)");
   app.add_option("--volume", opt.volume, "volume lobe: lambertian (eq. (1), default) or rough_diffuse (its roughness fitted)")
       ->check(CLI::IsMember({"lambertian", "rough_diffuse"}));
+  app.add_flag("--single-scattering", opt.single_scattering,
+               "also fit the share t in [0, 1] of the single-scattering (Lommel-Seeliger) volume lobe, mixed into the "
+               "lobe of --volume");
   app.add_option("--knots", opt.knots, "tabulated: number of knots of the density, 6 to 40 (default: chosen among 6, 9, 13, 20)")
       ->check(CLI::Range(6, 40));
   app.add_option("--smoothness", opt.smoothness, "tabulated: weight of the smoothness penalty (default 1e-2)")
@@ -169,6 +173,7 @@ FitOptions fit_options_of(const FitCliOptions& opt) {
   fo.slope_model = opt.model;
   fo.shadowing = *shadowing_from_name(opt.shadowing);
   fo.volume = *volume_lobe_from_name(opt.volume);
+  fo.single_scattering = opt.single_scattering;
   fo.knots = opt.knots;
   fo.smoothness = opt.smoothness;
   fo.weight_s1 = opt.weight_s1;
@@ -187,8 +192,9 @@ FitOptions fit_options_of(const FitCliOptions& opt) {
 // The rows of tables/fit-quality.md: one fit-quality row per table, the parameter row, and for a learned density
 // one row per number of knots tried.
 void print_markdown_rows(const FitResult& fit) {
-  const std::string model = fit.slope_model + (fit.options.volume == VolumeLobeType::lambertian ? "" : " + " +
-                                               volume_lobe_name(fit.options.volume));
+  const bool lambertian = fit.options.volume == VolumeLobeType::lambertian && !fit.options.single_scattering &&
+                          !fit.single_scattering_dropped;
+  const std::string model = fit.slope_model + (lambertian ? "" : " + " + fit_volume_name(fit));
   const std::vector<std::string> bounds = fit.parameters_at_bound();
   for (const FitTableReport& t : fit.tables) {
     const RoadIntegrals& m = t.measured_integrals;
@@ -210,6 +216,8 @@ void print_markdown_rows(const FitResult& fit) {
     if (p.name.rfind("w_", 0) == 0) continue;  // the learned density: its own table in FIT.h5
     params += p.at_bound ? fmt::format(" {:.4g} (at the {}) |", p.value, p.bound_note)
                          : fmt::format(" {:.4g} ± {:.2g} |", p.value, p.sigma);
+    // The share's column stays: it was asked for, and its value is the bound 0 the fit without it stands for.
+    if (p.name == "volume_roughness" && fit.single_scattering_dropped) params += " 0 (dropped) |";
   }
   if (!fit.knots.empty()) params += fmt::format(" {} |", fit.knots.size());
   params += fmt::format(" {} |", bounds.empty() ? std::string("none") : fmt::format("{}", fmt::join(bounds, "; ")));

@@ -147,6 +147,9 @@ void write_fit_group(const h5::Group& root, const FitResult& fit) {
   g.set_attribute("table_name", fit.tables.front().measured.name);
   g.set_attribute("slope_model", fit.slope_model);
   g.set_attribute("volume", volume_lobe_name(o.volume));
+  g.set_attribute("volume_single_scattering", static_cast<std::int64_t>(o.single_scattering ? 1 : 0));
+  g.set_attribute("volume_single_scattering_dropped",
+                  static_cast<std::int64_t>(fit.single_scattering_dropped ? 1 : 0));
   g.set_attribute("residual", fit_residual_name(o.residual));
   g.set_attribute("loss", fit_loss_name(o.loss));
   g.set_attribute("loss_scale", o.loss_scale);
@@ -212,7 +215,9 @@ Scene fit_scene(const FitResult& fit, const std::vector<double>& observation_ang
   Scene scene = default_scene();
   const std::string name = fit.tables.empty() ? std::string("table") : fit.tables.front().measured.name;
   scene.name = name + "-" + fit.slope_model;
-  if (!fit.surface.volume.is_lambertian()) scene.name.append("-").append(volume_lobe_name(fit.surface.volume.type));
+  if (fit.surface.volume.type != VolumeLobeType::lambertian)
+    scene.name.append("-").append(volume_lobe_name(fit.surface.volume.type));
+  if (fit.options.single_scattering) scene.name.append("-single_scattering");
   scene.name.append("-fit");
   scene.surface = fit.surface;
   if (fit.slope_model != "gaussian") scene.slopes = fit.slopes;

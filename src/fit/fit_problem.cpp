@@ -11,6 +11,7 @@
 
 #include "model/geometry.h"
 #include "model/volume_rough_diffuse.h"
+#include "model/volume_single_scattering.h"
 
 namespace rb::fit_detail {
 
@@ -106,6 +107,7 @@ void add_table(Problem& p, const MeasuredTable& table, std::size_t ti, std::map<
       p.weight.push_back(weight);
       p.role.push_back(role);
       p.lobe_ratio.push_back(rough_diffuse_ratio(w_i, w_o));
+      p.single_lobe.push_back(single_scattering_lobe(w_i, w_o));
       if (role == 1) p.fitted.push_back(cell);
       if (s1_cell) (table.tan_gamma[i] == 0.0 ? fig.s1_den : fig.s1_num) = static_cast<long>(cell);
       if (in_q0) fig.q0.emplace_back(cell, w_q0[k]);
@@ -163,6 +165,7 @@ Problem make_problem(const std::vector<MeasuredTable>& tables, const FitOptions&
   p.options = options;
   p.slopes = &slopes;
   p.rough_diffuse = options.volume == VolumeLobeType::rough_diffuse;
+  p.single_scattering = options.single_scattering;
   p.geometry.shadowing = options.shadowing;
   p.geometry.albedo_tolerance = options.albedo_tolerance;
   std::map<double, std::size_t> rows;
@@ -191,9 +194,9 @@ FitTerms terms_of(const Problem& p, const double* x) { return p.evaluator->terms
 
 namespace {
 
-// r of cell k and its derivatives in f, alpha_v and the lobe's roughness.
+// r of cell k and its derivatives in f, alpha_v, the lobe's roughness and its single-scattering share.
 struct CellValue {
-  double r, dr_df, dr_dav, dr_dsigma;
+  double r, dr_df, dr_dav, dr_dsigma, dr_dt;
 };
 
 CellValue cell_value(const Problem& p, const FitTerms& t, std::size_t k, const double* x) {
@@ -208,10 +211,18 @@ CellValue cell_value(const Problem& p, const FitTerms& t, std::size_t k, const d
     lobe = sigma == 0.0 ? 1.0 : (1.0 + sigma * a) / den;
     dlobe = (a - kRoughDiffuseGrazingShare) / (den * den);
   }
+  double dlobe_dt = 0.0;
+  if (p.single_scattering) {
+    // model/volume_lobe.h: L = (1 - t) L_base + t L_single.
+    const double share = x[p.single_index()], single = p.single_lobe[k];
+    dlobe_dt = single - lobe;
+    lobe = (1.0 - share) * lobe + share * single;
+    dlobe *= 1.0 - share;
+  }
   const double base = c.cos3 * kInvPi;
   const double vol = base * lobe;
   return {f * t.rough[k] + av * u * v * vol, t.rough[k] - av * vol * (a_i * v + a_o * u), u * v * vol,
-          av * u * v * base * dlobe};
+          av * u * v * base * dlobe, av * u * v * base * dlobe_dt};
 }
 
 // Residual e and de/dr of fitted cell k at r.
@@ -311,6 +322,7 @@ void cell_derivatives(const Problem& p, const double* x, const FitTerms& t0, std
     dr[k * np + Problem::kF] = cv.dr_df;
     dr[k * np + Problem::kAlphaV] = cv.dr_dav;
     if (p.rough_diffuse) dr[k * np + Problem::kSigma] = cv.dr_dsigma;
+    if (p.single_scattering) dr[k * np + p.single_index()] = cv.dr_dt;
   }
   const std::vector<std::size_t> nl = p.nonlinear();
   const std::vector<double> steps = steps_at(p, x);

@@ -23,7 +23,7 @@ std::string header(const FitResult& fit) {
   std::string out = fmt::format(
       "fit of '{}' (alpha_obs = {} deg): slope model {}, volume {}, residual {}, loss {}{}\n",
       fit.tables.empty() ? std::string() : fit.tables.front().measured.name, angles, fit.slope_model,
-      volume_lobe_name(o.volume), fit_residual_name(o.residual), fit_loss_name(o.loss),
+      fit_volume_name(fit), fit_residual_name(o.residual), fit_loss_name(o.loss),
       o.loss == FitLoss::none ? "" : fmt::format(" (scale {})", o.loss_scale));
   if (o.weight_s1 > 0 || o.weight_q0 > 0)
     out += fmt::format("  objective weights: S1 {}, Q0 {}\n", o.weight_s1, o.weight_q0);

@@ -27,8 +27,8 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Default smoothness of a learned density: the 5-fold cross-validation over the cells of the six CIE tables
-// (scripts/fit-penalty-study.sh, docs/fit-data/penalty-study.md) is flat from 3e-3 to 1e-1 and falls into poorer
-// minima below; a weight inside that range, near its small end, biases the density little.
+// (scripts/fit-penalty-study.sh, docs/fit-data/penalty-study.md) is flat from 1e-2 to 1e-1 and falls into poorer
+// minima below; a weight at its small end biases the density least.
 constexpr double kDefaultSmoothness = 1e-2;
 
 // A point of the pre-scan and its cost.
@@ -37,23 +37,27 @@ struct Candidate {
   double cost;
 };
 
-// The best (f, alpha_v, sigma) of a fixed grid for the terms t, into x (whose n and slope block are set).
+// The best (f, alpha_v, sigma, t) of a fixed grid for the terms t, into x (whose n and slope block are set).
 Candidate best_amplitudes(const Problem& p, const FitTerms& t, std::vector<double> x) {
   static const std::vector<double> f_grid{0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.7, 0.85, 1.0};
   std::vector<double> av_grid;
   for (int i = 0; i <= 20; ++i) av_grid.push_back(std::pow(10.0, -2.5 + 2.5 * i / 20.0));
   const std::vector<double> sigma_grid = p.rough_diffuse ? std::vector<double>{0.0, 0.25, 0.5, 0.75, 1.0}
                                                          : std::vector<double>{0.0};
+  const std::vector<double> share_grid = p.single_scattering ? std::vector<double>{0.0, 0.25, 0.5}
+                                                                : std::vector<double>{0.0};
   Candidate best{x, std::numeric_limits<double>::infinity()};
-  for (double sigma : sigma_grid)
-    for (double f : f_grid)
-      for (double av : av_grid) {
-        x[Problem::kF] = f;
-        x[Problem::kAlphaV] = av;
-        if (p.rough_diffuse) x[Problem::kSigma] = sigma;
-        const double cost = fit_detail::plain_cost(p, t, x.data());
-        if (cost < best.cost) best = {x, cost};
-      }
+  for (double share : share_grid)
+    for (double sigma : sigma_grid)
+      for (double f : f_grid)
+        for (double av : av_grid) {
+          x[Problem::kF] = f;
+          x[Problem::kAlphaV] = av;
+          if (p.rough_diffuse) x[Problem::kSigma] = sigma;
+          if (p.single_scattering) x[p.single_index()] = share;
+          const double cost = fit_detail::plain_cost(p, t, x.data());
+          if (cost < best.cost) best = {x, cost};
+        }
   return best;
 }
 
@@ -242,7 +246,8 @@ Solution fit_parametric(const std::vector<MeasuredTable>& tables, const FitOptio
   Solution s;
   s.slopes = parametric_slope_model(options.slope_model);
   s.problem = new_problem(tables, options, *s.slopes);
-  if (!options.start_points.empty() && (options.slope_model != "gaussian" || s.problem->rough_diffuse))
+  if (!options.start_points.empty() && (options.slope_model != "gaussian" || s.problem->rough_diffuse ||
+                                         s.problem->single_scattering))
     throw std::invalid_argument("given starting points (an atlas) apply to Gaussian slopes with a Lambertian volume only");
   const std::vector<Candidate> cand = options.start_points.empty()
                                           ? prescan(*s.problem, cartesian(s.slopes->prescan_axes()), res)
@@ -339,7 +344,8 @@ Solution fit_learned(const std::vector<MeasuredTable>& tables, const FitOptions&
   return std::move(solutions[best]);
 }
 
-// The reported parameters y = (n, [s], alpha_sc, alpha_v, [volume_roughness], slope block...) of x, and dy/dx.
+// The reported parameters y = (n, [s], alpha_sc, alpha_v, [volume_roughness], [volume_single_scattering], slope
+// block...) of x, and dy/dx.
 struct Reported {
   std::vector<std::string> names;
   std::vector<double> values, jacobian;  // [y][x]
@@ -378,6 +384,10 @@ Reported reported_parameters(const Problem& p, const std::vector<double>& x) {
   }
   set(add("alpha_v", x[Problem::kAlphaV], Problem::kAlphaV), Problem::kAlphaV, 1.0);
   if (p.rough_diffuse) set(add("volume_roughness", x[Problem::kSigma], Problem::kSigma), Problem::kSigma, 1.0);
+  if (p.single_scattering) {
+    const std::size_t j = p.single_index();
+    set(add("volume_single_scattering", x[j], static_cast<long>(j)), j, 1.0);
+  }
   for (std::size_t i = has_s ? 1 : 0; i < sr.names.size(); ++i) add_slope(i);
   return r;
 }
@@ -460,7 +470,9 @@ void set_parameters(const Solution& s, FitResult& res) {
   res.surface.s = 2.0 * std::sqrt(res.slopes->energy_consistent_alpha_sc());
   for (const FitParameter& q : res.parameters)
     if (q.name == "s") res.surface.s = q.value;
-  if (p.rough_diffuse) res.surface.volume = {VolumeLobeType::rough_diffuse, x[Problem::kSigma]};
+  res.surface.volume.type = p.options.volume;
+  if (p.rough_diffuse) res.surface.volume.roughness = x[Problem::kSigma];
+  if (p.single_scattering) res.surface.volume.single_scattering = x[p.single_index()];
   res.knots = p.slopes->knots();
   res.cost = s.refined.cost;
 }
@@ -585,6 +597,12 @@ void check_options(const FitOptions& o) {
 
 }  // namespace
 
+std::string fit_volume_name(const FitResult& fit) {
+  const std::string base = volume_lobe_name(fit.options.volume);
+  if (fit.single_scattering_dropped) return base + " (single_scattering share 0: dropped)";
+  return base + (fit.options.single_scattering ? " + single_scattering" : "");
+}
+
 std::string fit_residual_name(FitResidual r) { return r == FitResidual::log_r ? "log" : "q0-weighted"; }
 std::string fit_loss_name(FitLoss l) {
   return l == FitLoss::huber ? "huber" : l == FitLoss::cauchy ? "cauchy" : "none";
@@ -616,6 +634,14 @@ std::vector<double> model_r_on_grid(const EmbrechtsModel& model, const std::vect
   return model_r(model, RhoSurfTable(model), t);
 }
 
+namespace {
+bool single_scattering_at_zero(const FitResult& res) {
+  for (const FitParameter& q : res.parameters)
+    if (q.name == "volume_single_scattering") return q.at_bound && q.bound == "lower";
+  return false;
+}
+}  // namespace
+
 FitResult fit_rtables(const std::vector<MeasuredTable>& tables, const FitOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
   check_options(options);
@@ -627,6 +653,17 @@ FitResult fit_rtables(const std::vector<MeasuredTable>& tables, const FitOptions
   Solution best = options.slope_model == "tabulated" ? fit_learned(tables, options, res)
                                                      : fit_parametric(tables, options, res);
   set_parameters(best, res);
+  if (options.single_scattering && single_scattering_at_zero(res)) {
+    // The share sits on its bound 0: the lobe is then exactly the base lobe, and the fit without the share is the
+    // same optimum with one parameter fewer (none at a bound).
+    FitOptions reduced = options;
+    reduced.single_scattering = false;
+    FitResult without = fit_rtables(tables, reduced);
+    without.single_scattering_dropped = true;
+    without.model_evaluations += res.model_evaluations;  // both fits' work and time
+    without.wall_time_s = seconds_since(t_start);
+    return without;
+  }
   set_report(tables, *best.problem, res);
   res.wall_time_s = seconds_since(t_start);
   return res;

@@ -43,6 +43,7 @@ struct FitOptions {
   std::string slope_model = "gaussian";
   ShadowingCombination shadowing = ShadowingCombination::embrechts_eq4;
   VolumeLobeType volume = VolumeLobeType::lambertian;  // rough_diffuse: its roughness is fitted in [0, 1]
+  bool single_scattering = false;  // also fit the share t in [0, 1] of the single-scattering volume lobe
   // Learned density: knots = 0 lets the fit choose among knot_candidates (information criterion, docs/fit.md);
   // smoothness < 0 takes the default penalty weight.
   int knots = 0;
@@ -65,8 +66,10 @@ struct FitOptions {
   int threads = 1;                      // threads for the model evaluations (results do not depend on it)
 };
 
+
 struct FitParameter {
   std::string name;   // "n", "s", "alpha_sc", "alpha_v", "f" (= alpha_sc / alpha_sc_ref), "volume_roughness",
+                      // "volume_single_scattering",
                       // shape names, "w_j" (learned density at knot j)
   double value = 0;
   double sigma = 0;   // 1-sigma from the scaled covariance (NaN if the covariance could not be computed)
@@ -141,6 +144,8 @@ struct FitResult {
   int best_start = -1;
   int model_evaluations = 0;             // parameter sets for which the terms were computed
   double wall_time_s = 0;
+  // FitOptions::single_scattering was asked for, but the share sat on its bound 0: this is the fit without it.
+  bool single_scattering_dropped = false;
   FitOptions options;
 
   // The fitted model (full accuracy; for r-tables at other observation angles).
@@ -148,6 +153,10 @@ struct FitResult {
   // The parameters at a bound with their notes, e.g. "n (lower bound 1.2)"; empty if none.
   std::vector<std::string> parameters_at_bound() const;
 };
+
+// The volume lobe a fit fitted, as the reports name it: "lambertian", "rough_diffuse", with " + single_scattering"
+// when its share was fitted, or a note when it was dropped at 0.
+std::string fit_volume_name(const FitResult& fit);
 
 // Fits the tabulated (non-NaN) cells of every table; with FitResidual::log_r, cells <= 0 are skipped. The model is
 // evaluated at each table's own grid and observation angle. Throws std::invalid_argument when the tables have

@@ -25,6 +25,9 @@ std::string validate_surface(const SurfaceParams& p, double alpha_sc_ref) {
   if (p.volume.type == VolumeLobeType::rough_diffuse &&
       (!finite(p.volume.roughness) || p.volume.roughness < 0.0 || p.volume.roughness > 1.0))
     return range_msg("volume.roughness", p.volume.roughness, "0 <= roughness <= 1 (the lobe is negative beyond 1)");
+  if (!finite(p.volume.single_scattering) || p.volume.single_scattering < 0.0 || p.volume.single_scattering > 1.0)
+    return range_msg("volume.single_scattering", p.volume.single_scattering,
+                     "0 <= single_scattering <= 1 (the share of the single-scattering lobe)");
   if (p.alpha_sc) {
     const double a = *p.alpha_sc;
     if (!finite(a) || a < 0.0) return range_msg("alpha_sc", a, "alpha_sc >= 0 (finite)");

@@ -88,6 +88,17 @@ FitOptions options_for(const std::string& model, VolumeLobeType volume) {
   return o;
 }
 
+// A heavy-tailed density (1 + (r/0.45)^2)^-2.5 tabulated on 60 knots of its own, unrelated to the fit's knots.
+std::shared_ptr<const TabulatedSlopes> heavy_tailed_density() {
+  std::vector<double> r, w;
+  for (int i = 0; i < 60; ++i) {
+    const double x = i == 0 ? 0.0 : 0.01 * std::pow(1.16, i);
+    r.push_back(x);
+    w.push_back(i == 59 ? 0.0 : std::pow(1.0 + x * x / (0.45 * 0.45), -2.5));
+  }
+  return std::make_shared<TabulatedSlopes>(r, w);
+}
+
 // The noise-free tolerance: the fit's albedo rule (<= 5e-4 of r) and Ceres' stopping rule move the parameters by
 // well under 1 %.
 constexpr double kNoiseFreeTol = 1e-2;
@@ -108,6 +119,48 @@ TEST_CASE("recovery: Gaussian slopes with the rough-diffuse volume lobe, noise-f
     check_parameters(f, truths, noise, kNoiseFreeTol);
     if (noise == 0.0) CHECK(f.rms_log_error < 2e-3);
   }
+}
+
+TEST_CASE("recovery: Gaussian slopes with a share of single scattering in the volume lobe, noise-free and 5 % noise") {
+  const double s = 1.4;
+  SurfaceParams p = surface(1.6, 0.7 * s * s / 4, 0.25, s);
+  p.volume = {VolumeLobeType::rough_diffuse, 0.3, 0.4};
+  const EmbrechtsModel truth(p);
+  const std::vector<Truth> truths{{"n", 1.6},      {"s", s}, {"alpha_sc", *p.alpha_sc}, {"alpha_v", 0.25},
+                                  {"volume_roughness", 0.3}, {"volume_single_scattering", 0.4}};
+  for (double noise : {0.0, 0.05}) {
+    CAPTURE(noise);
+    FitOptions o = options_for("gaussian", VolumeLobeType::rough_diffuse);
+    o.single_scattering = true;
+    const FitResult f = fit_rtable(synthetic(truth, 1.0, noise, 19u), o);
+    INFO(format_fit_report(f, true));
+    CHECK_FALSE(f.single_scattering_dropped);
+    check_parameters(f, truths, noise, kNoiseFreeTol);
+    if (noise == 0.0) CHECK(f.rms_log_error < 2e-3);
+    // The fitted surface carries the share: a scene of it runs the same lobe.
+    CHECK(f.surface.volume.single_scattering == doctest::Approx(param(f, "volume_single_scattering").value));
+  }
+}
+
+TEST_CASE("a share of single scattering that goes to 0 is dropped: the fit is the one without it") {
+  const double s = 1.2;
+  const EmbrechtsModel truth(surface(1.5, 0.6 * s * s / 4, 0.2, s));  // Lambertian: no single scattering in it
+  const MeasuredTable table = synthetic(truth, 1.0, 0.0, 29u);
+  FitOptions with = options_for("gaussian", VolumeLobeType::lambertian);
+  with.single_scattering = true;
+  const FitResult a = fit_rtable(table, with);
+  const FitResult b = fit_rtable(table, options_for("gaussian", VolumeLobeType::lambertian));
+  INFO(format_fit_report(a, true));
+  if (a.single_scattering_dropped) {
+    CHECK_FALSE(a.options.single_scattering);
+    CHECK(a.surface.volume.single_scattering == 0.0);
+    REQUIRE(a.parameters.size() == b.parameters.size());
+    for (std::size_t k = 0; k < a.parameters.size(); ++k) CHECK(a.parameters[k].value == b.parameters[k].value);
+  } else {
+    // Kept only when it is off its bound, and then negligible: the table has none.
+    CHECK(param(a, "volume_single_scattering").value < 1e-3);
+  }
+  CHECK(param(b, "n").value == doctest::Approx(1.5).epsilon(kNoiseFreeTol));
 }
 
 TEST_CASE("recovery: Student-t slopes, noise-free and 5 % noise") {
@@ -203,14 +256,8 @@ TEST_CASE("learned density: the penalty's Jacobian equals its finite differences
 }
 
 TEST_CASE("recovery: learned density from a table of a tabulated (non-Gaussian) density, noise-free and 5 % noise") {
-  // Truth: a heavy-tailed density (1 + (r/0.45)^2)^-2.5 tabulated on 60 knots of its own, unrelated to the fit's.
-  std::vector<double> r, w;
-  for (int i = 0; i < 60; ++i) {
-    const double x = i == 0 ? 0.0 : 0.01 * std::pow(1.16, i);
-    r.push_back(x);
-    w.push_back(i == 59 ? 0.0 : std::pow(1.0 + x * x / (0.45 * 0.45), -2.5));
-  }
-  const auto slopes = std::make_shared<TabulatedSlopes>(r, w);
+  // Truth: a heavy-tailed density, unrelated to the fit's knots.
+  const auto slopes = heavy_tailed_density();
   SurfaceParams p = surface(1.6, 0.6 * slopes->energy_consistent_alpha_sc(), 0.2, 1.0);
   p.shadowing = ShadowingCombination::smith_height_correlated;
   const EmbrechtsModel truth(p, slopes);
@@ -239,6 +286,37 @@ TEST_CASE("recovery: learned density from a table of a tabulated (non-Gaussian) 
     for (double a : {0.05, 0.1, 0.2, 0.4, 0.8, 1.5}) {
       INFO("slope " << a << ": fitted " << f.slopes->slope_pdf(a, 0.0) << ", true " << slopes->slope_pdf(a, 0.0));
       CHECK(f.slopes->slope_pdf(a, 0.0) == doctest::Approx(slopes->slope_pdf(a, 0.0)).epsilon(noise == 0.0 ? 0.05 : 0.1));
+    }
+  }
+}
+
+TEST_CASE("recovery: the shipped recipe's model (learned density, rough-diffuse lobe, single scattering)") {
+  // Truth: the heavy-tailed density, with the volume lobe of the learned recipe.
+  const auto slopes = heavy_tailed_density();
+  SurfaceParams p = surface(1.6, 0.6 * slopes->energy_consistent_alpha_sc(), 0.2, 1.0);
+  p.shadowing = ShadowingCombination::smith_height_correlated;
+  p.volume = {VolumeLobeType::rough_diffuse, 0.25, 0.4};
+  const EmbrechtsModel truth(p, slopes);
+  for (double noise : {0.0, 0.05}) {
+    CAPTURE(noise);
+    FitOptions o = options_for("tabulated", VolumeLobeType::rough_diffuse);
+    o.single_scattering = true;
+    o.shadowing = ShadowingCombination::smith_height_correlated;
+    o.knots = 20;
+    const FitResult f = fit_rtable(synthetic(truth, 1.0, noise, 31u), o);
+    INFO(format_fit_report(f, true));
+    REQUIRE(f.covariance_ok);
+    CHECK_FALSE(f.single_scattering_dropped);
+    if (noise == 0.0) CHECK(f.rms_log_error < 0.015);
+    if (noise > 0.0) CHECK(f.residual_variance == doctest::Approx(noise * noise).epsilon(0.15));
+    // Noise-free: the density's interpolation error (~1 %) moves the volume parameters by a few percent.
+    for (const Truth& t : std::vector<Truth>{{"n", 1.6}, {"alpha_v", 0.2}, {"volume_roughness", 0.25},
+                                             {"volume_single_scattering", 0.4}}) {
+      const FitParameter& q = param(f, t.name);
+      INFO(t.name << ": fitted " << q.value << " +- " << q.sigma << ", true " << t.value);
+      CHECK_FALSE(q.at_bound);
+      if (noise == 0.0) CHECK(std::abs(q.value - t.value) <= 0.05 * t.value);
+      else CHECK(std::abs(q.value - t.value) <= 3.0 * q.sigma);
     }
   }
 }

@@ -58,3 +58,22 @@ TEST_CASE("surface.volume mistakes name the field and the allowed range") {
   CHECK(!error_of(R"({"n": 1.5, "s": 1, "volume": {"roughness": 0.2}})").empty());
   CHECK(!error_of(R"({"n": 1.5, "s": 1, "volume": {"type": "rough_diffuse", "roughness": 0.2, "x": 1}})").empty());
 }
+
+TEST_CASE("surface.volume.single_scattering: its share for either type, written back, and checked") {
+  const Scene a = parse(R"({"n": 1.5, "s": 0.8, "volume": {"type": "rough_diffuse", "roughness": 0.4,
+                             "single_scattering": 0.3}})");
+  CHECK(a.surface.volume.single_scattering == 0.3);
+  CHECK(make_model(a)->volume_lobe().single_scattering == 0.3);
+  const Scene b = parse(R"({"n": 1.5, "s": 0.8, "volume": {"type": "lambertian", "single_scattering": 0.5}})");
+  CHECK(b.surface.volume.single_scattering == 0.5);
+  CHECK_FALSE(b.surface.volume.is_lambertian());
+  const nlohmann::json j = scene_to_json(a);
+  CHECK(j["surface"]["volume"]["single_scattering"] == 0.3);
+  CHECK(parse_scene(j.dump(), "again.json").surface.volume.single_scattering == 0.3);
+  // Without a share the scene is written as before: no key.
+  CHECK_FALSE(scene_to_json(default_scene())["surface"]["volume"].contains("single_scattering"));
+  const std::string high = error_of(R"({"n": 1.5, "s": 1, "volume": {"type": "lambertian", "single_scattering": 1.5}})");
+  INFO(high);
+  CHECK(contains(high, "single_scattering"));
+  CHECK(!error_of(R"({"n": 1.5, "s": 1, "volume": {"type": "lambertian", "single_scattering": -0.1}})").empty());
+}

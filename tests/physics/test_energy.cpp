@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <functional>
+#include <utility>
 
 #include "integrate/rho_surf.h"
 #include "model/embrechts.h"
@@ -77,16 +78,16 @@ TEST_CASE("Directional albedo of all terms together is <= 1 for every incidence 
     }
 }
 
-TEST_CASE("Directional albedo of all terms is <= 1 with the rough-diffuse volume lobe") {
+TEST_CASE("Directional albedo of all terms is <= 1 with the rough-diffuse and single-scattering volume lobes") {
   // total(theta1) = rho_surf(theta1) + alpha_v (1 - rho_surf(theta1)) (1/pi) int (1 - rho_surf(theta2)) L cos2 dw2,
-  // the lobe integral by the midpoint rule over the hemisphere.
+  // the lobe integral by the midpoint rule over the hemisphere; t = 1 is the single-scattering lobe alone.
   for (double s : {0.3, 1.0, 5.0})
-    for (double sigma : {0.3, 1.0}) {
+    for (auto [sigma, t] : {std::pair{0.3, 0.0}, std::pair{1.0, 0.0}, std::pair{0.5, 0.4}, std::pair{0.0, 1.0}}) {
       SurfaceParams p;
       p.ior = {1.6, 0.0};
       p.s = s;
       p.alpha_v = 1.0;
-      p.volume = {VolumeLobeType::rough_diffuse, sigma};
+      p.volume = {VolumeLobeType::rough_diffuse, sigma, t};
       const EmbrechtsModel m(p);
       const RhoSurfTable rho(m, 1e-6);
       for (double theta_deg : {0.0, 30.0, 60.0, 80.0, 89.0, 90.0}) {
@@ -103,7 +104,8 @@ TEST_CASE("Directional albedo of all terms is <= 1 with the rough-diffuse volume
         }
         const double volume = sum * (1.0 / n) * (kPi / n);
         const double total = rho(deg_to_rad(theta_deg)) + volume;
-        INFO("s = " << s << ", sigma = " << sigma << ", theta = " << theta_deg << ", total = " << total);
+        INFO("s = " << s << ", sigma = " << sigma << ", t = " << t << ", theta = " << theta_deg
+                     << ", total = " << total);
         CHECK(volume <= (1.0 - rho(deg_to_rad(theta_deg))) * (1.0 + 1e-3));
         CHECK(total <= 1.0 + 1e-3);
       }

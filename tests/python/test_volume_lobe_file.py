@@ -1,6 +1,7 @@
 #!/usr/bin/python3
-"""The rough-diffuse volume lobe (surface.volume) through every path that writes the volume term, read with h5py and
-checked against the lobe written here from its definition (docs/volume.md), not the code's:
+"""The rough-diffuse volume lobe (surface.volume), alone and with a share of single scattering, through every path
+that writes the volume term, read with h5py and checked against the lobe written here from its definition
+(docs/volume.md), not the code's:
 
 - r-tables at two observation angles: /rtable/terms/volume = the Lambertian scene's volume times L per cell;
 - a spectral alpha_v: /rtable/spectral/r(lambda) - rough = volume * alpha_v(lambda) / alpha_v,eff with that volume;
@@ -26,11 +27,13 @@ from harness import check  # noqa: E402
 C = 0.5 - 2.0 / (3.0 * math.pi)
 
 
-def lobe(wi, wo, sigma):
-    """Fujii's form of the Oren-Nayar lobe: (1 + sigma s/t) / (1 + C sigma), s = wi.wo - cos1 cos2."""
+def lobe(wi, wo, sigma, share=0.0):
+    """Fujii's form of the Oren-Nayar lobe: (1 + sigma s/t) / (1 + C sigma), s = wi.wo - cos1 cos2, mixed with the
+    share `share` of the Lommel-Seeliger lobe 1 / (2 (cos1 + cos2))."""
     s = wi[..., 0] * wo[..., 0] + wi[..., 1] * wo[..., 1]
     t = np.where(s > 0, np.maximum(np.maximum(wi[..., 2], wo[..., 2]), 1e-6), 1.0)
-    return (1.0 + sigma * s / t) / (1.0 + C * sigma)
+    rough = (1.0 + sigma * s / t) / (1.0 + C * sigma)
+    return (1.0 - share) * rough + share * 0.5 / (wi[..., 2] + wo[..., 2])
 
 
 def direction(theta_deg, phi_deg):
@@ -41,13 +44,24 @@ def direction(theta_deg, phi_deg):
 def main():
     binary, _ = harness.arguments()
     sigma, alpha_v = 0.6, 0.3
+    for share in (0.0, 0.35):
+        lobe_and_paths(binary, sigma, alpha_v, share)
+    return harness.summary()
+
+
+def lobe_and_paths(binary, sigma, alpha_v, share):
+    lobe_of = lambda wi, wo: lobe(wi, wo, sigma, share)  # noqa: E731
+    volume_json = {"type": "rough_diffuse", "roughness": sigma}
+    if share:
+        volume_json["single_scattering"] = share
+    print("-- lobe %s" % json.dumps(volume_json))
     with tempfile.TemporaryDirectory() as tmp:
         def scene(name, volume, extra=None):
             s = {"name": name, "surface": {"n": 1.55, "s": 1.4, "alpha_v": alpha_v},
                  "outputs": {"rtable": {"observation_angles_deg": [1.0, 5.0]},
                              "brdf": {"theta_step_deg": 10, "phi_step_deg": 30}}}
             if volume:
-                s["surface"]["volume"] = {"type": "rough_diffuse", "roughness": sigma}
+                s["surface"]["volume"] = dict(volume_json)
             if extra:
                 extra(s)
             path = os.path.join(tmp, name + ".json")
@@ -62,15 +76,14 @@ def main():
         run(["grid", scene("lam", False), "-o", lam, "--quiet"])
         run(["grid", scene("rd", True), "-o", rd, "--quiet"])
         with h5py.File(lam, "r") as a, h5py.File(rd, "r") as b:
-            check(json.loads(b["surface"].attrs["volume"]) == {"type": "rough_diffuse", "roughness": sigma},
-                  "/surface volume attribute")
+            check(json.loads(b["surface"].attrs["volume"]) == volume_json, "/surface volume attribute")
             # r-tables: observer on -x at elevation alpha, luminaire at (gamma, beta).
             t, beta = b["rtable/tan_gamma"][...], b["rtable/beta_deg"][...]
             for ia, alpha in enumerate(b["rtable/observation_angle_deg"][...]):
                 g = np.degrees(np.arctan(t))[:, None] * np.ones((1, len(beta)))
                 wi = direction(g, np.ones_like(g) * beta[None, :])
                 wo = np.array([-math.cos(math.radians(alpha)), 0.0, math.sin(math.radians(alpha))])
-                expected = a["rtable/terms/volume"][ia] * lobe(wi, wo[None, None, :], sigma)
+                expected = a["rtable/terms/volume"][ia] * lobe_of(wi, wo[None, None, :])
                 got = b["rtable/terms/volume"][ia]
                 err = np.max(np.abs(got - expected) / np.maximum(expected, 1e-300))
                 check(err < 1e-12, "r-table at %g deg: volume = Lambertian volume x L (max rel err %g)" % (alpha, err))
@@ -80,7 +93,7 @@ def main():
             ti, to, ph = b["brdf/theta_i_deg"][...], b["brdf/theta_o_deg"][...], b["brdf/phi_deg"][...]
             wi = direction(ti, 180.0)[:, None, None, :]
             wo = direction(to[:, None] * np.ones((1, len(ph))), np.ones((len(to), 1)) * ph[None, :])[None, :, :, :]
-            expected = a["brdf/terms/volume"][...] * lobe(wi, wo, sigma)
+            expected = a["brdf/terms/volume"][...] * lobe_of(wi, wo)
             got = b["brdf/terms/volume"][...]
             err = np.max(np.abs(got - expected) / np.maximum(expected, 1e-300))
             check(err < 1e-12, "3D grid: volume = Lambertian volume x L (max rel err %g)" % err)
@@ -95,7 +108,7 @@ def main():
             rho = f["brdf4d/rho_surf"][...]
             d = direction(th[:, None] * np.ones((1, len(ph))), np.ones((len(th), 1)) * ph[None, :])
             wi, wo = d[:, :, None, None, :], d[None, None, :, :, :]
-            expected = alpha_v * (1 - rho)[:, :, None, None] * (1 - rho)[None, None, :, :] * lobe(wi, wo, sigma) / math.pi
+            expected = alpha_v * (1 - rho)[:, :, None, None] * (1 - rho)[None, None, :, :] * lobe_of(wi, wo) / math.pi
             got = f["brdf4d/terms/volume"][...].astype(np.float64)
             err = np.max(np.abs(got - expected) / np.maximum(expected, 1e-30))
             check(err < 2e-6, "4D grid: volume = alpha_v (1 - rho_i)(1 - rho_o) L / pi (float32; max rel err %g)" % err)
@@ -120,10 +133,9 @@ def main():
             g = np.degrees(np.arctan(t))[:, None] * np.ones((1, len(beta)))
             wi = direction(g, np.ones_like(g) * beta[None, :])
             wo = np.array([-math.cos(math.radians(1.0)), 0.0, math.sin(math.radians(1.0))])
-            ratio = vol / lobe(wi, wo[None, None, :], sigma)
+            ratio = vol / lobe_of(wi, wo[None, None, :])
             spread = np.max(np.abs(ratio / ratio[:, :1] - 1))
             check(spread < 1e-12, "spectral scene: volume / L constant along each row (%g)" % spread)
-    return harness.summary()
 
 
 if __name__ == "__main__":
