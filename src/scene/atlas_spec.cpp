@@ -73,6 +73,7 @@ constexpr AxisKind kAxisKinds[] = {
     {"s_y", "surface.slopes.s_y", "1"},
     {"orientation_deg", "surface.slopes.orientation_deg", "deg"},
     {"volume_roughness", "surface.volume.roughness", "1"},
+    {"volume_single_scattering", "surface.volume.single_scattering", "1"},
     {"observation_angle_deg", "outputs.rtable.observation_angles_deg", "deg"},
 };
 
@@ -158,6 +159,10 @@ void put_axis_value(nlohmann::json& scene, const AtlasAxis& axis, double x) {
     surface["slopes"][axis.name] = x;
   } else if (axis.name == "volume_roughness") {
     surface["volume"]["roughness"] = x;
+  } else if (axis.name == "volume_single_scattering") {
+    // The share mixes into the base scene's lobe; without one, into eq. (1)'s Lambertian lobe.
+    if (!surface.contains("volume")) surface["volume"] = {{"type", "lambertian"}};
+    surface["volume"]["single_scattering"] = x;
   } else if (axis.name == "observation_angle_deg") {
     scene["outputs"]["rtable"]["observation_angles_deg"] = nlohmann::json::array({x});
   } else if (axis.name != "alpha_sc_fraction") {

@@ -104,6 +104,23 @@ TEST_CASE("atlas spec: axes in the given order, C order of the entries, lin and 
   CHECK_FALSE(lin.store.rtable);
 }
 
+TEST_CASE("atlas spec: an axis of the single-scattering share, for a base scene with or without a volume lobe") {
+  for (const char* volume : {"", R"(, "volume": {"type": "rough_diffuse", "roughness": 0.3})"}) {
+    CAPTURE(volume);
+    const AtlasSpec spec = parse_atlas_spec(std::string(R"({"scene": {"surface": {"n": 1.5, "s": 0.5)") + volume +
+                                                R"(}}, "axes": {"volume_single_scattering": [0, 0.5, 1]}})",
+                                            "spec.json");
+    REQUIRE(spec.axes.size() == 1);
+    for (std::size_t k = 0; k < 3; ++k) {
+      const Scene s = atlas_entry_scene(spec, k);
+      CHECK(s.surface.volume.single_scattering == spec.axes[0].values[k]);
+      CHECK(s.surface.volume.type == (*volume ? VolumeLobeType::rough_diffuse : VolumeLobeType::lambertian));
+    }
+  }
+  const std::string e = spec_error(R"({"scene": {"surface": {"n": 1.5, "s": 0.5}}, "axes": {"volume_single_scattering": [0.5, 1.5]}})");
+  CHECK(e.find("axes.volume_single_scattering[1] 1.5 is out of range") != std::string::npos);
+}
+
 TEST_CASE("atlas spec: bad input names the field and the allowed range") {
   const std::string base = R"("scene": {"surface": {"n": 1.5, "s": 0.5}})";
   auto spec = [&](const std::string& rest) { return "{" + base + ", " + rest + "}"; };
