@@ -1,7 +1,8 @@
 #pragma once
-// The angular shape of light scattered once inside a turbid layer (the Lommel-Seeliger law):
-//   L(w_i, w_o) = pi f / (albedo) = 1 / (2 (cos1 + cos2)),
-// the radiance of a semi-infinite medium of isotropic single scatterers, seen through its surface. Beside the
+// The angular shape of light scattered once inside a turbid layer: the Lommel-Seeliger BRDF of a semi-infinite
+// medium of isotropic single scatterers, (omega / 4 pi) / (cos1 + cos2), as a lobe of the volume term,
+//   L(w_i, w_o) = 1 / (2 (cos1 + cos2)),
+// scaled so that its directional albedo reaches 1 (at grazing incidence) and no more. Beside the
 // Lambertian term of eq. (1) (light scattered many times) it brightens the volume term where the light or the
 // observer is grazing: the path through the lit and seen layer is longest there. Contract: reciprocal; > 0;
 // directional albedo (1/pi) int L cos2 dw2 = 1 - cos1 ln(1 + 1/cos1) (single_scattering_albedo) <= 1, with
