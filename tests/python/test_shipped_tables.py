@@ -6,7 +6,8 @@ fits are deterministic); HDF5 files are compared by their numbers: every dataset
 numeric or string attribute, except the ones that record when and by what the file was made.
 
 By default only R1 and R3 are regenerated (both slope models: ~10 s of fitting) and compared with their shipped
-files; set ROADBRDF_FULL_TABLE_TEST=1 to regenerate everything, fit-quality.md included (~1 min on 2 cores).
+files; set ROADBRDF_FULL_TABLE_TEST=1 to regenerate everything, fit-quality.md and the second-order size table
+included (~1 min on 2 cores).
 
 Usage (ctest): test_shipped_tables.py ROADBRDF_BINARY SOURCE_DIR
 """
@@ -21,6 +22,8 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(__file__))
 import harness  # noqa: E402
 from harness import check  # noqa: E402
+
+SIZE_TABLE = "second-order-size.csv"  # `roadbrdf plan --write-size-table`, regenerated in the full test only
 
 # Attributes that say when/how a file was made, not what it contains.
 VOLATILE = {"created_utc", "git_commit", "tool_version", "wall_time_s", "threads", "scene_json", "source"}
@@ -79,6 +82,10 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         subprocess.run([os.path.join(source, "scripts", "make-tables.sh"), binary, tmp], check=True,
                        stdout=subprocess.DEVNULL, env=env)
+        if full:
+            # The second-order size table has a generator of its own (the Makefile's `tables` target runs both).
+            subprocess.run([binary, "plan", "--write-size-table", os.path.join(tmp, SIZE_TABLE)], check=True,
+                           stdout=subprocess.DEVNULL)
         fresh = sorted(os.listdir(tmp))
         ship = sorted(os.listdir(shipped))
         if full:
