@@ -24,6 +24,10 @@ if(ROADBRDF_SANITIZE)
   # Eigen's matrices with free(): both sides must allocate alike (glibc's malloc is 16-byte aligned, as Eigen needs
   # with x86-64-v2).
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  # GCC 12 reports -Wmaybe-uninitialized inside libstdc++'s regex compiler (the std::function of its NFA states,
+  # _NFA::_M_insert_*) when it is instrumented; the member is initialised on every path. layout_check.cpp is the one
+  # file that compiles a std::regex.
+  set_property(SOURCE src/io_in/layout_check.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-maybe-uninitialized)
 endif()
 
 # Fuzz targets (tests/fuzz/fuzz_*.cpp, docs/fuzzing.md): a separate configuration with clang, whose libFuzzer
