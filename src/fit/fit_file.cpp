@@ -5,6 +5,7 @@
 
 #include "grids/rtable.h"
 #include "integrate/rho_surf.h"
+#include "io_out/dataset_writing.h"
 #include "io_out/result_file.h"
 #include "plan/effect_plan.h"
 
@@ -28,15 +29,9 @@ void write_tables(const h5::Group& g, const FitResult& fit) {
   const hsize_t na = fit.tables.size(), nt = m.n_tan(), nb = m.n_beta();
   std::vector<double> angles;
   for (const FitTableReport& t : fit.tables) angles.push_back(t.measured.observation_angle_deg);
-  h5::Dataset d_a = h5::write_dataset(g, "observation_angle_deg", {na}, angles.data());
-  d_a.set_units("deg");
-  h5::make_scale(d_a, "observation_angle_deg");
-  h5::Dataset d_t = h5::write_dataset(g, "tan_gamma", {nt}, m.tan_gamma.data());
-  d_t.set_units("1");
-  h5::Dataset d_b = h5::write_dataset(g, "beta_deg", {nb}, m.beta_deg.data());
-  d_b.set_units("deg");
-  h5::make_scale(d_t, "tan_gamma");
-  h5::make_scale(d_b, "beta_deg");
+  const h5::Dataset d_a = write_scale_1d(g, "observation_angle_deg", angles, "deg");
+  const h5::Dataset d_t = write_scale_1d(g, "tan_gamma", m.tan_gamma, "1");
+  const h5::Dataset d_b = write_scale_1d(g, "beta_deg", m.beta_deg, "deg");
   auto scales = [&](const h5::Dataset& d) {
     h5::attach_scale(d, 0, d_a);
     h5::attach_scale(d, 1, d_t);
@@ -111,9 +106,7 @@ void write_density(const h5::Group& g, const FitResult& fit) {
       w[j] = p.value;
       sw[j] = p.sigma;
     }
-  h5::Dataset d_r = h5::write_dataset(gd, "slope", {k}, fit.knots.data());
-  d_r.set_units("1");
-  h5::make_scale(d_r, "slope");
+  const h5::Dataset d_r = write_scale_1d(gd, "slope", fit.knots, "1");
   for (auto [name, v] : {std::pair{"density", &w}, std::pair{"density_sigma", &sw}}) {
     h5::Dataset d = h5::write_dataset(gd, name, {k}, v->data());
     d.set_units("1");

@@ -8,8 +8,9 @@
 #include <nlohmann/json.hpp>
 
 #include "integrate/road_integrals.h"
-#include "io_out/shared_outcome.h"
+#include "io_out/dataset_writing.h"
 #include "io_out/result_file.h"
+#include "io_out/shared_outcome.h"
 #include "model/standard_grid.h"
 #include "parallel/stopwatch.h"
 
@@ -154,10 +155,8 @@ void write_atlas_group(const h5::Group& root, const AtlasSpec& spec, const Atlas
   std::vector<hsize_t> lengths;
   std::vector<h5::Dataset> scales;
   for (const AtlasAxis& a : spec.axes) {
-    h5::Dataset d = h5::write_dataset(g, a.name, {a.values.size()}, a.values.data());
-    d.set_units(a.units);
+    h5::Dataset d = write_scale_1d(g, a.name, a.values, a.units);
     d.set_attribute("scene_key", a.scene_key.empty() ? std::string("surface.alpha_sc / alpha_sc_ref") : a.scene_key);
-    h5::make_scale(d, a.name);
     scales.push_back(std::move(d));
     lengths.push_back(a.values.size());
     axis_names.push_back(a.name);
@@ -200,12 +199,8 @@ void write_atlas_group(const h5::Group& root, const AtlasSpec& spec, const Atlas
   }
   if (st.rtable) {
     const std::size_t cells = kStandardTanCount * kStandardBetaCount;
-    h5::Dataset d_tan = h5::write_dataset(g, "tan_gamma", {kStandardTanCount}, kStandardTanGamma.data());
-    d_tan.set_units("1");
-    h5::make_scale(d_tan, "tan_gamma");
-    h5::Dataset d_beta = h5::write_dataset(g, "beta_deg", {kStandardBetaCount}, kStandardBetaDeg.data());
-    d_beta.set_units("deg");
-    h5::make_scale(d_beta, "beta_deg");
+    const h5::Dataset d_tan = write_scale_1d(g, "tan_gamma", kStandardTanGamma, "1");
+    const h5::Dataset d_beta = write_scale_1d(g, "beta_deg", kStandardBetaDeg, "deg");
     std::vector<double> r(n * cells);
     for (std::size_t k = 0; k < n; ++k)
       std::copy_n(result.records.begin() + k * doubles + kAtlasRTable, cells, r.begin() + k * cells);
@@ -220,9 +215,7 @@ void write_atlas_group(const h5::Group& root, const AtlasSpec& spec, const Atlas
   }
   if (st.rho_surf) {
     const std::size_t nt = kAtlasRhoSurfThetaDeg.size(), at = atlas_rho_surf_offset(st);
-    h5::Dataset d_theta = h5::write_dataset(g, "theta_deg", {nt}, kAtlasRhoSurfThetaDeg.data());
-    d_theta.set_units("deg");
-    h5::make_scale(d_theta, "theta_deg");
+    const h5::Dataset d_theta = write_scale_1d(g, "theta_deg", kAtlasRhoSurfThetaDeg, "deg");
     std::vector<double> rho(n * nt);
     for (std::size_t k = 0; k < n; ++k) std::copy_n(result.records.begin() + k * doubles + at, nt, rho.begin() + k * nt);
     std::vector<hsize_t> shape = lengths;

@@ -1,6 +1,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "io_out/dataset_writing.h"
 #include "io_out/groups.h"
 
 namespace rb {
@@ -35,12 +36,8 @@ void write_second_order_field_group(const h5::Group& parent, const SecondOrderFi
   std::vector<double> value = field.values(), se = field.std_errors();
   if (four && a.isotropic) expand_to_4d(field, axes, value, se);
   const hsize_t nt = axes.theta_deg.size(), np = axes.phi_deg.size();
-  h5::Dataset d_t = h5::write_dataset(g, "theta_deg", {nt}, axes.theta_deg.data());
-  h5::Dataset d_p = h5::write_dataset(g, "phi_deg", {np}, axes.phi_deg.data());
-  d_t.set_units("deg");
-  d_p.set_units("deg");
-  h5::make_scale(d_t, "theta_deg");
-  h5::make_scale(d_p, "phi_deg");
+  const h5::Dataset d_t = write_scale_1d(g, "theta_deg", axes.theta_deg, "deg");
+  const h5::Dataset d_p = write_scale_1d(g, "phi_deg", axes.phi_deg, "deg");
   const std::vector<hsize_t> shape = four ? std::vector<hsize_t>{nt, np, nt, np} : std::vector<hsize_t>{nt, nt, np};
   const std::vector<const h5::Dataset*> scales =
       four ? std::vector<const h5::Dataset*>{&d_t, &d_p, &d_t, &d_p} : std::vector<const h5::Dataset*>{&d_t, &d_t, &d_p};

@@ -1,5 +1,6 @@
 #include <cstdint>
 
+#include "io_out/dataset_writing.h"
 #include "io_out/groups.h"
 
 namespace rb {
@@ -15,9 +16,7 @@ void write_plane_group(const h5::Group& root, const PlaneCut& cut, const Embrech
   g.set_attribute("description", std::string("luminance factor beta_L = pi q in the plane of incidence; "
                                              "theta2 > 0 forward (specular side), < 0 backscattering"));
   const hsize_t n = cut.theta2_deg.size();
-  h5::Dataset d_t = h5::write_dataset(g, "theta2_deg", {n}, cut.theta2_deg.data());
-  d_t.set_units("deg");
-  h5::make_scale(d_t, "theta2_deg");
+  const h5::Dataset d_t = write_scale_1d(g, "theta2_deg", cut.theta2_deg, "deg");
   for (auto [name, data] : {std::pair{"first", &cut.first}, std::pair{"second", &cut.second},
                             std::pair{"second_stderr", &cut.second_std_error}}) {
     h5::Dataset d = h5::write_dataset(g, name, {n}, data->data());

@@ -123,8 +123,8 @@ void write_rtable_group(const h5::Group& root, const std::vector<RTable>& tables
   require_finite(r, "/rtable/r");
   const std::vector<hsize_t> shape{na, nt, nb};
   const h5::Dataset d_alpha = write_scale_1d(g, "observation_angle_deg", angles, "deg");
-  const h5::Dataset d_tan = write_scale_1d(g, "tan_gamma", {kStandardTanGamma.begin(), kStandardTanGamma.end()}, "1");
-  const h5::Dataset d_beta = write_scale_1d(g, "beta_deg", {kStandardBetaDeg.begin(), kStandardBetaDeg.end()}, "deg");
+  const h5::Dataset d_tan = write_scale_1d(g, "tan_gamma", kStandardTanGamma, "1");
+  const h5::Dataset d_beta = write_scale_1d(g, "beta_deg", kStandardBetaDeg, "deg");
   auto attach3 = [&](const h5::Dataset& d) {
     h5::attach_scale(d, 0, d_alpha);
     h5::attach_scale(d, 1, d_tan);
