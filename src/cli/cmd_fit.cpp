@@ -192,9 +192,8 @@ FitOptions fit_options_of(const FitCliOptions& opt) {
 // The rows of tables/fit-quality.md: one fit-quality row per table, the parameter row, and for a learned density
 // one row per number of knots tried.
 void print_markdown_rows(const FitResult& fit) {
-  const bool lambertian = fit.options.volume == VolumeLobeType::lambertian && !fit.options.single_scattering &&
-                          !fit.single_scattering_dropped;
-  const std::string model = fit.slope_model + (lambertian ? "" : " + " + fit_volume_name(fit));
+  const std::string volume = fit_volume_name(fit);
+  const std::string model = fit.slope_model + (volume == "lambertian" ? "" : " + " + volume);
   const std::vector<std::string> bounds = fit.parameters_at_bound();
   for (const FitTableReport& t : fit.tables) {
     const RoadIntegrals& m = t.measured_integrals;

@@ -654,8 +654,8 @@ FitResult fit_rtables(const std::vector<MeasuredTable>& tables, const FitOptions
                                                      : fit_parametric(tables, options, res);
   set_parameters(best, res);
   if (options.single_scattering && single_scattering_at_zero(res)) {
-    // The share sits on its bound 0: the lobe is then exactly the base lobe, and the fit without the share is the
-    // same optimum with one parameter fewer (none at a bound).
+    // The share sits on its bound 0, where the lobe is exactly the base lobe: the result is the fit of the model
+    // without the share, which has one parameter fewer and none at a bound because of it.
     FitOptions reduced = options;
     reduced.single_scattering = false;
     FitResult without = fit_rtables(tables, reduced);

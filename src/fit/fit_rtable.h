@@ -66,11 +66,9 @@ struct FitOptions {
   int threads = 1;                      // threads for the model evaluations (results do not depend on it)
 };
 
-
 struct FitParameter {
   std::string name;   // "n", "s", "alpha_sc", "alpha_v", "f" (= alpha_sc / alpha_sc_ref), "volume_roughness",
-                      // "volume_single_scattering",
-                      // shape names, "w_j" (learned density at knot j)
+                      // "volume_single_scattering", shape names, "w_j" (learned density at knot j)
   double value = 0;
   double sigma = 0;   // 1-sigma from the scaled covariance (NaN if the covariance could not be computed)
   bool at_bound = false;
