@@ -55,7 +55,7 @@ struct FitCliOptions {
   std::vector<double> index_prior;  // empty or (mean, sigma)
   int starts = 3, threads = 2, knots = 0, holdout = 0, holdout_offset = 1;
   std::vector<double> scene_alphas{1.0, 2.29, 5.0, 10.0};
-  bool quiet = false, markdown_row = false, single_scattering = false;
+  bool quiet = false, markdown_row = false, single_scattering = false, phase_asymmetry = false;
 };
 
 void add_fit_options(CLI::App& app, FitCliOptions& opt) {
@@ -73,6 +73,9 @@ void add_fit_options(CLI::App& app, FitCliOptions& opt) {
   app.add_flag("--single-scattering", opt.single_scattering,
                "also fit the share t in [0, 1] of the single-scattering (Lommel-Seeliger) volume lobe, mixed into the "
                "lobe of --volume");
+  app.add_flag("--phase-asymmetry", opt.phase_asymmetry,
+               "with --single-scattering: also fit the asymmetry g in [-0.95, 0.95] of the single scatterers' "
+               "Henyey-Greenstein phase function (default: isotropic, g = 0)");
   app.add_option("--knots", opt.knots, "tabulated: number of knots of the density, 6 to 40 (default: chosen among 6, 9, 13, 20)")
       ->check(CLI::Range(6, 40));
   app.add_option("--smoothness", opt.smoothness, "tabulated: weight of the smoothness penalty (default 1e-2)")
@@ -173,7 +176,11 @@ FitOptions fit_options_of(const FitCliOptions& opt) {
   fo.slope_model = opt.model;
   fo.shadowing = *shadowing_from_name(opt.shadowing);
   fo.volume = *volume_lobe_from_name(opt.volume);
+  if (opt.phase_asymmetry && !opt.single_scattering)
+    throw BadInput("--phase-asymmetry: needs --single-scattering (the asymmetry acts through the share of single "
+                   "scattering)");
   fo.single_scattering = opt.single_scattering;
+  fo.phase_asymmetry = opt.phase_asymmetry;
   fo.knots = opt.knots;
   fo.smoothness = opt.smoothness;
   fo.weight_s1 = opt.weight_s1;
@@ -216,7 +223,12 @@ void print_markdown_rows(const FitResult& fit) {
     params += p.at_bound ? fmt::format(" {:.4g} (at the {}) |", p.value, p.bound_note)
                          : fmt::format(" {:.4g} ± {:.2g} |", p.value, p.sigma);
     // The share's column stays: it was asked for, and its value is the bound 0 the fit without it stands for.
-    if (p.name == "volume_roughness" && fit.single_scattering_dropped) params += " 0 (dropped) |";
+    // A dropped roughness's column too; the share's and the asymmetry's follow the lobe's last column.
+    if (p.name == "f" && fit.volume_roughness_dropped) params += " 0 (dropped) |";
+    const bool lobe_end = p.name == (fit.volume_roughness_dropped || fit.options.volume != VolumeLobeType::rough_diffuse
+                                         ? "f" : "volume_roughness");
+    if (lobe_end && fit.single_scattering_dropped) params += " 0 (dropped) |";
+    if (lobe_end && fit.phase_asymmetry_dropped) params += " - (dropped) |";
   }
   if (!fit.knots.empty()) params += fmt::format(" {} |", fit.knots.size());
   params += fmt::format(" {} |", bounds.empty() ? std::string("none") : fmt::format("{}", fmt::join(bounds, "; ")));

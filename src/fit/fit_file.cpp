@@ -143,6 +143,9 @@ void write_fit_group(const h5::Group& root, const FitResult& fit) {
   g.set_attribute("volume_single_scattering", static_cast<std::int64_t>(o.single_scattering ? 1 : 0));
   g.set_attribute("volume_single_scattering_dropped",
                   static_cast<std::int64_t>(fit.single_scattering_dropped ? 1 : 0));
+  g.set_attribute("volume_roughness_dropped", static_cast<std::int64_t>(fit.volume_roughness_dropped ? 1 : 0));
+  g.set_attribute("volume_phase_asymmetry", static_cast<std::int64_t>(o.phase_asymmetry ? 1 : 0));
+  g.set_attribute("volume_phase_asymmetry_dropped", static_cast<std::int64_t>(fit.phase_asymmetry_dropped ? 1 : 0));
   g.set_attribute("residual", fit_residual_name(o.residual));
   g.set_attribute("loss", fit_loss_name(o.loss));
   g.set_attribute("loss_scale", o.loss_scale);
@@ -211,6 +214,7 @@ Scene fit_scene(const FitResult& fit, const std::vector<double>& observation_ang
   if (fit.surface.volume.type != VolumeLobeType::lambertian)
     scene.name.append("-").append(volume_lobe_name(fit.surface.volume.type));
   if (fit.options.single_scattering) scene.name.append("-single_scattering");
+  if (fit.options.phase_asymmetry) scene.name.append("-hg");
   scene.name.append("-fit");
   scene.surface = fit.surface;
   if (fit.slope_model != "gaussian") scene.slopes = fit.slopes;

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "model/geometry.h"
+#include "model/phase_henyey_greenstein.h"
 #include "model/volume_rough_diffuse.h"
 #include "model/volume_single_scattering.h"
 
@@ -107,7 +108,8 @@ void add_table(Problem& p, const MeasuredTable& table, std::size_t ti, std::map<
       p.weight.push_back(weight);
       p.role.push_back(role);
       p.lobe_ratio.push_back(rough_diffuse_ratio(w_i, w_o));
-      p.single_lobe.push_back(single_scattering_lobe(w_i, w_o));
+      p.single_lobe.push_back(single_scattering_isotropic(w_i, w_o));
+      p.single_cos.push_back(single_scattering_cos_angle(w_i, w_o));
       if (role == 1) p.fitted.push_back(cell);
       if (s1_cell) (table.tan_gamma[i] == 0.0 ? fig.s1_den : fig.s1_num) = static_cast<long>(cell);
       if (in_q0) fig.q0.emplace_back(cell, w_q0[k]);
@@ -143,12 +145,14 @@ std::size_t Problem::n_extra() const {
 
 double Problem::lower(std::size_t j) const {
   if (j == kN) return kNMin;
+  if (phase_asymmetry && j == phase_index()) return -kPhaseAsymmetryMax;
   if (j < slope_offset()) return 0.0;
   return slopes->lower(j - slope_offset());
 }
 
 double Problem::upper(std::size_t j) const {
   if (j == kN) return kNMax;
+  if (phase_asymmetry && j == phase_index()) return kPhaseAsymmetryMax;
   if (j < slope_offset()) return 1.0;
   return slopes->upper(j - slope_offset());
 }
@@ -166,6 +170,7 @@ Problem make_problem(const std::vector<MeasuredTable>& tables, const FitOptions&
   p.slopes = &slopes;
   p.rough_diffuse = options.volume == VolumeLobeType::rough_diffuse;
   p.single_scattering = options.single_scattering;
+  p.phase_asymmetry = options.single_scattering && options.phase_asymmetry;
   p.geometry.shadowing = options.shadowing;
   p.geometry.albedo_tolerance = options.albedo_tolerance;
   std::map<double, std::size_t> rows;
@@ -194,9 +199,10 @@ FitTerms terms_of(const Problem& p, const double* x) { return p.evaluator->terms
 
 namespace {
 
-// r of cell k and its derivatives in f, alpha_v, the lobe's roughness and its single-scattering share.
+// r of cell k and its derivatives in f, alpha_v, the lobe's roughness, its single-scattering share and the
+// phase function's asymmetry.
 struct CellValue {
-  double r, dr_df, dr_dav, dr_dsigma, dr_dt;
+  double r, dr_df, dr_dav, dr_dsigma, dr_dt, dr_dg;
 };
 
 CellValue cell_value(const Problem& p, const FitTerms& t, std::size_t k, const double* x) {
@@ -211,10 +217,16 @@ CellValue cell_value(const Problem& p, const FitTerms& t, std::size_t k, const d
     lobe = sigma == 0.0 ? 1.0 : (1.0 + sigma * a) / den;
     dlobe = (a - kRoughDiffuseGrazingShare) / (den * den);
   }
-  double dlobe_dt = 0.0;
+  double dlobe_dt = 0.0, dlobe_dg = 0.0;
   if (p.single_scattering) {
-    // model/volume_lobe.h: L = (1 - t) L_base + t L_single.
-    const double share = x[p.single_index()], single = p.single_lobe[k];
+    // model/volume_lobe.h: L = (1 - t) L_base + t L_single, L_single = P(cos T; g) L_isotropic.
+    const double share = x[p.single_index()];
+    double single = p.single_lobe[k];
+    if (p.phase_asymmetry) {
+      const double g = x[p.phase_index()];
+      dlobe_dg = share * single * phase_henyey_greenstein_dg(p.single_cos[k], g);
+      single *= phase_henyey_greenstein(p.single_cos[k], g);
+    }
     dlobe_dt = single - lobe;
     lobe = (1.0 - share) * lobe + share * single;
     dlobe *= 1.0 - share;
@@ -222,7 +234,7 @@ CellValue cell_value(const Problem& p, const FitTerms& t, std::size_t k, const d
   const double base = c.cos3 * kInvPi;
   const double vol = base * lobe;
   return {f * t.rough[k] + av * u * v * vol, t.rough[k] - av * vol * (a_i * v + a_o * u), u * v * vol,
-          av * u * v * base * dlobe, av * u * v * base * dlobe_dt};
+          av * u * v * base * dlobe, av * u * v * base * dlobe_dt, av * u * v * base * dlobe_dg};
 }
 
 // Residual e and de/dr of fitted cell k at r.
@@ -323,6 +335,7 @@ void cell_derivatives(const Problem& p, const double* x, const FitTerms& t0, std
     dr[k * np + Problem::kAlphaV] = cv.dr_dav;
     if (p.rough_diffuse) dr[k * np + Problem::kSigma] = cv.dr_dsigma;
     if (p.single_scattering) dr[k * np + p.single_index()] = cv.dr_dt;
+    if (p.phase_asymmetry) dr[k * np + p.phase_index()] = cv.dr_dg;
   }
   const std::vector<std::size_t> nl = p.nonlinear();
   const std::vector<double> steps = steps_at(p, x);

@@ -1,7 +1,7 @@
 #pragma once
 // The least-squares problem of one fit, inside fit/: the cells of every table with their measured values, the
-// layout of the solver's coordinates x = (n, f, alpha_v, [volume roughness], [single-scattering share], slope
-// block), the residuals (log or Q0-weighted per fitted cell, optional S1 and Q0 terms per table, the slope model's
+// layout of the solver's coordinates x = (n, f, alpha_v, [volume roughness], [single-scattering share], [its
+// phase asymmetry], slope block), the residuals (log or Q0-weighted per fitted cell, optional S1 and Q0 terms per table, the slope model's
 // penalty, the optional prior of the index) and one Ceres solve within the bounds. Why each piece is as it is:
 // docs/fit.md.
 #include <memory>
@@ -31,10 +31,11 @@ struct Problem {
   std::vector<double> weight;         // q0_weighted: the factor of (r - m) / m
   std::vector<unsigned char> role;    // 1 fitted, 2 held out, 0 only in an S1 or Q0 term
   std::vector<double> lobe_ratio;     // s / t of the rough-diffuse lobe per cell (model/volume_rough_diffuse.h)
-  std::vector<double> single_lobe;    // the single-scattering lobe per cell (model/volume_single_scattering.h)
+  std::vector<double> single_lobe;    // the isotropic single-scattering lobe per cell (model/volume_single_scattering.h)
+  std::vector<double> single_cos;     // cos T, the cell's scattering angle, for the phase function
   std::vector<std::size_t> fitted;    // the cells of role 1
   std::vector<TableFigures> figures;  // per table
-  bool rough_diffuse = false, single_scattering = false;
+  bool rough_diffuse = false, single_scattering = false, phase_asymmetry = false;
   // Ceres stops when the cost changes by less than this fraction in an iteration.
   double function_tolerance = 1e-12;
   std::unique_ptr<FitTermsEvaluator> evaluator;
@@ -42,7 +43,11 @@ struct Problem {
   static constexpr std::size_t kN = 0, kF = 1, kAlphaV = 2, kSigma = 3;
   // The single-scattering share after the roughness (when both are fitted).
   std::size_t single_index() const { return rough_diffuse ? 4 : 3; }
-  std::size_t slope_offset() const { return 3 + (rough_diffuse ? 1 : 0) + (single_scattering ? 1 : 0); }
+  // The phase function's asymmetry right after the share.
+  std::size_t phase_index() const { return single_index() + 1; }
+  std::size_t slope_offset() const {
+    return 3 + (rough_diffuse ? 1 : 0) + (single_scattering ? 1 : 0) + (phase_asymmetry ? 1 : 0);
+  }
   std::size_t n_params() const { return slope_offset() + slopes->size(); }
   std::size_t n_extra() const;
   std::size_t n_prior() const { return options.index_prior_sigma > 0.0 ? 1 : 0; }

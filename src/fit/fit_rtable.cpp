@@ -37,17 +37,31 @@ struct Candidate {
   double cost;
 };
 
-// The best (f, alpha_v, sigma, t) of a fixed grid for the terms t, into x (whose n and slope block are set).
-Candidate best_amplitudes(const Problem& p, const FitTerms& t, std::vector<double> x) {
+// Which (share, asymmetry) pairs of the single-scattering lobe a pre-scan tries: all, or only forward scatterers
+// (the second path of a learned density with the asymmetry fitted).
+enum class StartGroup { all, forward };
+
+// The pairs: isotropic scatterers, and with the asymmetry fitted also backward ones and a small share of strongly
+// forward ones (the shapes the CIE tables take, docs/fit.md "Two paths with the phase asymmetry").
+std::vector<std::pair<double, double>> single_scattering_grid(const Problem& p, StartGroup group) {
+  if (!p.single_scattering) return {{0.0, 0.0}};
+  if (!p.phase_asymmetry) return {{0.0, 0.0}, {0.25, 0.0}, {0.5, 0.0}};
+  std::vector<std::pair<double, double>> out;
+  if (group != StartGroup::forward)
+    out.insert(out.end(), {{0.0, 0.0}, {0.25, 0.0}, {0.5, 0.0}, {0.25, -0.3}, {0.5, -0.3}});
+  out.insert(out.end(), {{0.25, 0.5}, {0.05, 0.85}});
+  return out;
+}
+
+// The best (f, alpha_v, sigma, t, g) of a fixed grid for the terms t, into x (whose n and slope block are set).
+Candidate best_amplitudes(const Problem& p, const FitTerms& t, std::vector<double> x, StartGroup group) {
   static const std::vector<double> f_grid{0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.7, 0.85, 1.0};
   std::vector<double> av_grid;
   for (int i = 0; i <= 20; ++i) av_grid.push_back(std::pow(10.0, -2.5 + 2.5 * i / 20.0));
   const std::vector<double> sigma_grid = p.rough_diffuse ? std::vector<double>{0.0, 0.25, 0.5, 0.75, 1.0}
                                                          : std::vector<double>{0.0};
-  const std::vector<double> share_grid = p.single_scattering ? std::vector<double>{0.0, 0.25, 0.5}
-                                                                : std::vector<double>{0.0};
   Candidate best{x, std::numeric_limits<double>::infinity()};
-  for (double share : share_grid)
+  for (const auto& [share, g] : single_scattering_grid(p, group))
     for (double sigma : sigma_grid)
       for (double f : f_grid)
         for (double av : av_grid) {
@@ -55,6 +69,7 @@ Candidate best_amplitudes(const Problem& p, const FitTerms& t, std::vector<doubl
           x[Problem::kAlphaV] = av;
           if (p.rough_diffuse) x[Problem::kSigma] = sigma;
           if (p.single_scattering) x[p.single_index()] = share;
+          if (p.phase_asymmetry) x[p.phase_index()] = g;
           const double cost = fit_detail::plain_cost(p, t, x.data());
           if (cost < best.cost) best = {x, cost};
         }
@@ -62,8 +77,9 @@ Candidate best_amplitudes(const Problem& p, const FitTerms& t, std::vector<doubl
 }
 
 // The deterministic pre-scan: every n of a fixed grid and every slope point (the slope model's axes, or the given
-// points), each with its best amplitudes; in increasing cost (ties in scan order).
-std::vector<Candidate> prescan(const Problem& p, const std::vector<std::vector<double>>& slope_points, FitResult& res) {
+// points), each with its best amplitudes (single scattering from `group`); in increasing cost (ties in scan order).
+std::vector<Candidate> prescan(const Problem& p, const std::vector<std::vector<double>>& slope_points, FitResult& res,
+                               StartGroup group = StartGroup::all) {
   const std::vector<double> n_grid{1.4, 1.7, 2.2};
   const std::size_t n_scan = n_grid.size() * slope_points.size();
   std::vector<Candidate> cand(n_scan);
@@ -74,7 +90,7 @@ std::vector<Candidate> prescan(const Problem& p, const std::vector<std::vector<d
     x[Problem::kN] = n_grid[ci % n_grid.size()];
     const std::vector<double>& sp = slope_points[ci / n_grid.size()];
     std::copy(sp.begin(), sp.end(), x.begin() + static_cast<long>(p.slope_offset()));
-    cand[ci] = best_amplitudes(p, fit_detail::terms_of(p, x.data()), x);
+    cand[ci] = best_amplitudes(p, fit_detail::terms_of(p, x.data()), x, group);
   }
   res.model_evaluations += static_cast<int>(n_scan);
   std::vector<std::size_t> order(n_scan);
@@ -247,7 +263,7 @@ Solution fit_parametric(const std::vector<MeasuredTable>& tables, const FitOptio
   s.slopes = parametric_slope_model(options.slope_model);
   s.problem = new_problem(tables, options, *s.slopes);
   if (!options.start_points.empty() && (options.slope_model != "gaussian" || s.problem->rough_diffuse ||
-                                         s.problem->single_scattering))
+                                         s.problem->single_scattering || s.problem->phase_asymmetry))
     throw std::invalid_argument("given starting points (an atlas) apply to Gaussian slopes with a Lambertian volume only");
   const std::vector<Candidate> cand = options.start_points.empty()
                                           ? prescan(*s.problem, cartesian(s.slopes->prescan_axes()), res)
@@ -286,9 +302,10 @@ std::vector<std::vector<double>> learned_start_shapes(const LearnedSlopes& m) {
   return out;
 }
 
-// The learned density with K knots, started from `from` (the solution with fewer knots), or from the pre-scan.
+// The learned density with K knots, started from `from` (the solution with fewer knots), or from the pre-scan's
+// points of `group`.
 Solution fit_learned_k(const std::vector<MeasuredTable>& tables, const FitOptions& options, int k,
-                       std::pair<double, double> range, const Solution* from, FitResult& res) {
+                       std::pair<double, double> range, const Solution* from, StartGroup group, FitResult& res) {
   Solution s;
   const double lambda = options.smoothness >= 0.0 ? options.smoothness : kDefaultSmoothness;
   auto learned = std::make_unique<LearnedSlopes>(learned_knots(k, range.first, range.second), lambda);
@@ -307,16 +324,29 @@ Solution fit_learned_k(const std::vector<MeasuredTable>& tables, const FitOption
     cand.push_back({x, 0.0});
     s.refined = refine(*s.problem, cand, 1, res);
   } else {
-    cand = prescan(*s.problem, learned_start_shapes(m), res);
+    cand = prescan(*s.problem, learned_start_shapes(m), res, group);
     s.refined = refine(*s.problem, cand, options.starts, res);
   }
   s.complexity = complexity(*s.problem, *s.refined.x, s.refined.held, &res.model_evaluations);
   return s;
 }
 
-// The learned density: every candidate K in increasing order, each started from the one before, the smallest
-// AICc chosen (docs/fit.md, "Learned densities").
-Solution fit_learned(const std::vector<MeasuredTable>& tables, const FitOptions& options, FitResult& res) {
+// The figures of a learned density's solution with k knots (without its time).
+KnotCandidate knot_candidate(const Solution& s, int k, const FitOptions& options) {
+  KnotCandidate kc;
+  kc.knots = k;
+  kc.rms_log_error = std::sqrt(s.complexity.rss / std::max<std::size_t>(s.complexity.n, 1));
+  if (options.residual != FitResidual::log_r) kc.rms_log_error = kNaN;
+  kc.holdout_rms_log_error = holdout_rms(*s.problem, *s.refined.x);
+  kc.effective_parameters = s.complexity.effective;
+  kc.criterion = aicc(s.complexity);
+  return kc;
+}
+
+// The learned density from the pre-scan's points of `group`: every candidate K in increasing order, each started
+// from the one before, the smallest AICc chosen (docs/fit.md, "Learned densities").
+Solution fit_learned_path(const std::vector<MeasuredTable>& tables, const FitOptions& options, StartGroup group,
+                          FitResult& res) {
   std::vector<int> ks = options.knots > 0 ? std::vector<int>{options.knots} : options.knot_candidates;
   std::sort(ks.begin(), ks.end());
   ks.erase(std::unique(ks.begin(), ks.end()), ks.end());
@@ -326,17 +356,10 @@ Solution fit_learned(const std::vector<MeasuredTable>& tables, const FitOptions&
   std::vector<Solution> solutions;
   for (int k : ks) {
     const auto t0 = std::chrono::steady_clock::now();
-    solutions.push_back(fit_learned_k(tables, options, k, range, solutions.empty() ? nullptr : &solutions.back(), res));
-    const Solution& s = solutions.back();
-    KnotCandidate kc;
-    kc.knots = k;
-    kc.rms_log_error = std::sqrt(s.complexity.rss / std::max<std::size_t>(s.complexity.n, 1));
-    if (options.residual != FitResidual::log_r) kc.rms_log_error = kNaN;
-    kc.holdout_rms_log_error = holdout_rms(*s.problem, *s.refined.x);
-    kc.effective_parameters = s.complexity.effective;
-    kc.criterion = aicc(s.complexity);
-    kc.seconds = seconds_since(t0);
-    res.knot_candidates.push_back(kc);
+    solutions.push_back(
+        fit_learned_k(tables, options, k, range, solutions.empty() ? nullptr : &solutions.back(), group, res));
+    res.knot_candidates.push_back(knot_candidate(solutions.back(), k, options));
+    res.knot_candidates.back().seconds = seconds_since(t0);
   }
   std::size_t best = 0;
   for (std::size_t i = 1; i < solutions.size(); ++i)
@@ -344,8 +367,86 @@ Solution fit_learned(const std::vector<MeasuredTable>& tables, const FitOptions&
   return std::move(solutions[best]);
 }
 
-// The reported parameters y = (n, [s], alpha_sc, alpha_v, [volume_roughness], [volume_single_scattering], slope
-// block...) of x, and dy/dx.
+double chosen_criterion(const FitResult& res) {
+  double c = std::numeric_limits<double>::infinity();
+  for (const KnotCandidate& k : res.knot_candidates) c = std::min(c, k.criterion);
+  return c;
+}
+
+// The chosen knot candidate of res (the smallest criterion), or null without one.
+KnotCandidate* chosen_knot_candidate(FitResult& res) {
+  KnotCandidate* chosen = nullptr;
+  for (KnotCandidate& k : res.knot_candidates)
+    if (!chosen || k.criterion < chosen->criterion) chosen = &k;
+  return chosen;
+}
+
+// s refined again from x on `problem` (one start), its complexity, and the chosen knot candidate's figures with it.
+void refine_again(std::unique_ptr<Problem> problem, const std::vector<double>& x, const FitOptions& options,
+                  Solution& s, FitResult& res) {
+  problem->function_tolerance = s.problem->function_tolerance;
+  const std::vector<Candidate> cand{{x, 0.0}};
+  Refined refined = refine(*problem, cand, 1, res);
+  s.refined = std::move(refined);  // before the problem its solver referred to goes
+  s.problem = std::move(problem);
+  s.complexity = complexity(*s.problem, *s.refined.x, s.refined.held, &res.model_evaluations);
+  if (KnotCandidate* chosen = chosen_knot_candidate(res)) {
+    const double seconds = chosen->seconds;
+    *chosen = knot_candidate(s, chosen->knots, options);
+    chosen->seconds = seconds;
+  }
+}
+
+// The isotropic path's solution with the asymmetry released: the same density and amplitudes with g = 0, refined
+// with g free; the chosen K's row of res then gives the released solution's figures.
+void release_asymmetry(const std::vector<MeasuredTable>& tables, const FitOptions& options, Solution& s,
+                       FitResult& res) {
+  auto problem = new_problem(tables, options, *s.slopes);
+  std::vector<double> x = *s.refined.x;
+  x.insert(x.begin() + static_cast<long>(problem->phase_index()), 0.0);
+  refine_again(std::move(problem), x, options, s, res);
+}
+
+// A rough-diffuse lobe whose roughness ended on 0 is eq. (1)'s Lambertian lobe exactly: the solution becomes the
+// fit of that lobe, x without sigma refined from there (it is the optimum on that face already: the refinement
+// held sigma on its bound and re-converged the others), with one parameter fewer and none at a bound because of it.
+void drop_zero_roughness(const std::vector<MeasuredTable>& tables, Solution& s, FitResult& res) {
+  const Problem& p = *s.problem;
+  if (!p.rough_diffuse) return;
+  const double sigma = (*s.refined.x)[Problem::kSigma];
+  if (sigma - p.lower(Problem::kSigma) >= 1e-6 * (p.upper(Problem::kSigma) - p.lower(Problem::kSigma))) return;
+  FitOptions reduced = p.options;
+  reduced.volume = VolumeLobeType::lambertian;
+  std::vector<double> x = *s.refined.x;
+  x.erase(x.begin() + static_cast<long>(Problem::kSigma));
+  refine_again(new_problem(tables, reduced, *s.slopes), x, reduced, s, res);
+  res.options.volume = VolumeLobeType::lambertian;
+  res.volume_roughness_dropped = true;
+}
+
+// The learned density. With the phase function's asymmetry fitted, the cost has a basin of isotropic (or weakly
+// asymmetric) scatterers and one of strongly forward ones, and which is lower can change between few and many
+// knots (forward at 6, isotropic at 20 for R1). Both are followed: the path of the fit without the asymmetry, whose
+// solution at its chosen K is then refined with g free, and a path from forward pre-scan points with g free
+// throughout; the smaller AICc is kept (its knot candidates are reported, the work of both counted).
+Solution fit_learned(const std::vector<MeasuredTable>& tables, const FitOptions& options, FitResult& res) {
+  if (!(options.single_scattering && options.phase_asymmetry))
+    return fit_learned_path(tables, options, StartGroup::all, res);
+  FitOptions without_asymmetry = options;
+  without_asymmetry.phase_asymmetry = false;
+  FitResult other = res;
+  Solution isotropic = fit_learned_path(tables, without_asymmetry, StartGroup::all, res);
+  release_asymmetry(tables, options, isotropic, res);
+  Solution forward = fit_learned_path(tables, options, StartGroup::forward, other);
+  const bool keep_forward = chosen_criterion(other) < chosen_criterion(res);
+  if (keep_forward) std::swap(res, other);
+  res.model_evaluations += other.model_evaluations;
+  res.starts.insert(res.starts.end(), other.starts.begin(), other.starts.end());
+  return keep_forward ? std::move(forward) : std::move(isotropic);
+}
+
+// The reported parameters y = (n, [s], alpha_sc, alpha_v, [volume_roughness], [volume_single_scattering],
+// [volume_phase_asymmetry], slope block...) of x, and dy/dx.
 struct Reported {
   std::vector<std::string> names;
   std::vector<double> values, jacobian;  // [y][x]
@@ -387,6 +488,10 @@ Reported reported_parameters(const Problem& p, const std::vector<double>& x) {
   if (p.single_scattering) {
     const std::size_t j = p.single_index();
     set(add("volume_single_scattering", x[j], static_cast<long>(j)), j, 1.0);
+  }
+  if (p.phase_asymmetry) {
+    const std::size_t j = p.phase_index();
+    set(add("volume_phase_asymmetry", x[j], static_cast<long>(j)), j, 1.0);
   }
   for (std::size_t i = has_s ? 1 : 0; i < sr.names.size(); ++i) add_slope(i);
   return r;
@@ -473,6 +578,7 @@ void set_parameters(const Solution& s, FitResult& res) {
   res.surface.volume.type = p.options.volume;
   if (p.rough_diffuse) res.surface.volume.roughness = x[Problem::kSigma];
   if (p.single_scattering) res.surface.volume.single_scattering = x[p.single_index()];
+  if (p.phase_asymmetry) res.surface.volume.phase_asymmetry = x[p.phase_index()];
   res.knots = p.slopes->knots();
   res.cost = s.refined.cost;
 }
@@ -586,6 +692,7 @@ void check_options(const FitOptions& o) {
   if (o.knots != 0 && (o.knots < 6 || o.knots > 40)) bad(fmt::format("knots = {}: allowed 6 to 40 (0 = chosen)", o.knots));
   for (int k : o.knot_candidates)
     if (k < 6 || k > 40) bad(fmt::format("knot candidate {}: allowed 6 to 40", k));
+  if (o.phase_asymmetry && !o.single_scattering) bad("the phase asymmetry is fitted only with the single-scattering share");
   if (o.knots == 0 && o.knot_candidates.empty()) bad("no knot candidate");
   if (!(o.weight_s1 >= 0.0) || !(o.weight_q0 >= 0.0)) bad("the S1 and Q0 weights must be >= 0");
   if (o.holdout < 0 || o.holdout == 1) bad(fmt::format("holdout = {}: allowed 0 (none) or >= 2", o.holdout));
@@ -598,9 +705,11 @@ void check_options(const FitOptions& o) {
 }  // namespace
 
 std::string fit_volume_name(const FitResult& fit) {
-  const std::string base = volume_lobe_name(fit.options.volume);
+  const std::string base = volume_lobe_name(fit.options.volume) +
+                           (fit.volume_roughness_dropped ? " (rough_diffuse roughness 0: dropped)" : "");
   if (fit.single_scattering_dropped) return base + " (single_scattering share 0: dropped)";
-  return base + (fit.options.single_scattering ? " + single_scattering" : "");
+  if (!fit.options.single_scattering) return base;
+  return base + (fit.options.phase_asymmetry ? " + single_scattering (Henyey-Greenstein g)" : " + single_scattering");
 }
 
 std::string fit_residual_name(FitResidual r) { return r == FitResidual::log_r ? "log" : "q0-weighted"; }
@@ -652,14 +761,17 @@ FitResult fit_rtables(const std::vector<MeasuredTable>& tables, const FitOptions
     throw std::invalid_argument("given starting points (an atlas) apply to Gaussian slopes with a Lambertian volume only");
   Solution best = options.slope_model == "tabulated" ? fit_learned(tables, options, res)
                                                      : fit_parametric(tables, options, res);
+  drop_zero_roughness(tables, best, res);
   set_parameters(best, res);
   if (options.single_scattering && single_scattering_at_zero(res)) {
     // The share sits on its bound 0, where the lobe is exactly the base lobe: the result is the fit of the model
     // without the share, which has one parameter fewer and none at a bound because of it.
     FitOptions reduced = options;
     reduced.single_scattering = false;
+    reduced.phase_asymmetry = false;
     FitResult without = fit_rtables(tables, reduced);
     without.single_scattering_dropped = true;
+    without.phase_asymmetry_dropped = options.phase_asymmetry;
     without.model_evaluations += res.model_evaluations;  // both fits' work and time
     without.wall_time_s = seconds_since(t_start);
     return without;

@@ -44,6 +44,8 @@ struct FitOptions {
   ShadowingCombination shadowing = ShadowingCombination::embrechts_eq4;
   VolumeLobeType volume = VolumeLobeType::lambertian;  // rough_diffuse: its roughness is fitted in [0, 1]
   bool single_scattering = false;  // also fit the share t in [0, 1] of the single-scattering volume lobe
+  // With single_scattering: also fit the asymmetry g in [-0.95, 0.95] of its Henyey-Greenstein phase function.
+  bool phase_asymmetry = false;
   // Learned density: knots = 0 lets the fit choose among knot_candidates (information criterion, docs/fit.md);
   // smoothness < 0 takes the default penalty weight.
   int knots = 0;
@@ -68,7 +70,7 @@ struct FitOptions {
 
 struct FitParameter {
   std::string name;   // "n", "s", "alpha_sc", "alpha_v", "f" (= alpha_sc / alpha_sc_ref), "volume_roughness",
-                      // "volume_single_scattering", shape names, "w_j" (learned density at knot j)
+                      // "volume_single_scattering", "volume_phase_asymmetry", shape names, "w_j" (learned density at knot j)
   double value = 0;
   double sigma = 0;   // 1-sigma from the scaled covariance (NaN if the covariance could not be computed)
   bool at_bound = false;
@@ -142,8 +144,13 @@ struct FitResult {
   int best_start = -1;
   int model_evaluations = 0;             // parameter sets for which the terms were computed
   double wall_time_s = 0;
-  // FitOptions::single_scattering was asked for, but the share sat on its bound 0: this is the fit without it.
+  // FitOptions::single_scattering was asked for, but the share sat on its bound 0: this is the fit without it (and
+  // without the phase function's asymmetry, which acts only through the share).
   bool single_scattering_dropped = false;
+  bool phase_asymmetry_dropped = false;  // ... and FitOptions::phase_asymmetry was asked for too
+  // A rough_diffuse volume was asked for, but its roughness ended on 0 (eq. (1)'s Lambertian lobe exactly): this is
+  // the fit of the Lambertian lobe (options.volume says lambertian).
+  bool volume_roughness_dropped = false;
   FitOptions options;
 
   // The fitted model (full accuracy; for r-tables at other observation angles).
@@ -153,7 +160,8 @@ struct FitResult {
 };
 
 // The volume lobe a fit fitted, as the reports name it: "lambertian", "rough_diffuse", with " + single_scattering"
-// when its share was fitted, or a note when it was dropped at 0.
+// (" + single_scattering (Henyey-Greenstein g)") when its share (and asymmetry) was fitted, with a note for a
+// roughness or a share dropped at 0.
 std::string fit_volume_name(const FitResult& fit);
 
 // Fits the tabulated (non-NaN) cells of every table; with FitResidual::log_r, cells <= 0 are skipped. The model is

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "model/phase_henyey_greenstein.h"
+
 namespace rb {
 
 namespace {
@@ -28,6 +30,9 @@ std::string validate_surface(const SurfaceParams& p, double alpha_sc_ref) {
   if (!finite(p.volume.single_scattering) || p.volume.single_scattering < 0.0 || p.volume.single_scattering > 1.0)
     return range_msg("volume.single_scattering", p.volume.single_scattering,
                      "0 <= single_scattering <= 1 (the share of the single-scattering lobe)");
+  if (!finite(p.volume.phase_asymmetry) || std::abs(p.volume.phase_asymmetry) > kPhaseAsymmetryMax)
+    return range_msg("volume.phase_asymmetry", p.volume.phase_asymmetry,
+                     "-0.95 <= phase_asymmetry <= 0.95 (the mean cosine of the single scatterers' phase function)");
   if (p.alpha_sc) {
     const double a = *p.alpha_sc;
     if (!finite(a) || a < 0.0) return range_msg("alpha_sc", a, "alpha_sc >= 0 (finite)");

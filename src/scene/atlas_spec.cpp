@@ -74,6 +74,7 @@ constexpr AxisKind kAxisKinds[] = {
     {"orientation_deg", "surface.slopes.orientation_deg", "deg"},
     {"volume_roughness", "surface.volume.roughness", "1"},
     {"volume_single_scattering", "surface.volume.single_scattering", "1"},
+    {"volume_phase_asymmetry", "surface.volume.phase_asymmetry", "1"},
     {"observation_angle_deg", "outputs.rtable.observation_angles_deg", "deg"},
 };
 
@@ -163,6 +164,9 @@ void put_axis_value(nlohmann::json& scene, const AtlasAxis& axis, double x) {
     // The share mixes into the base scene's lobe; without one, into eq. (1)'s Lambertian lobe.
     if (!surface.contains("volume")) surface["volume"] = {{"type", "lambertian"}};
     surface["volume"]["single_scattering"] = x;
+  } else if (axis.name == "volume_phase_asymmetry") {
+    if (!surface.contains("volume")) surface["volume"] = {{"type", "lambertian"}};
+    surface["volume"]["phase_asymmetry"] = x;
   } else if (axis.name == "observation_angle_deg") {
     scene["outputs"]["rtable"]["observation_angles_deg"] = nlohmann::json::array({x});
   } else if (axis.name != "alpha_sc_fraction") {

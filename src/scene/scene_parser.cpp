@@ -37,9 +37,10 @@ VolumeLobe parse_volume_lobe(const nlohmann::json& v, const std::string& origin)
     throw SceneError(origin + ": surface.volume.roughness: missing (volume of type rough_diffuse needs: type, roughness)");
   if (!rough && v.contains("roughness"))
     throw SceneError(origin + ": surface.volume.roughness: not a parameter of volume of type lambertian "
-                              "(allowed keys: type, single_scattering)");
+                              "(allowed keys: type, single_scattering, phase_asymmetry)");
   if (rough) lobe.roughness = v["roughness"].get<double>();
   lobe.single_scattering = get_or(v, "single_scattering", 0.0);
+  lobe.phase_asymmetry = get_or(v, "phase_asymmetry", 0.0);
   return lobe;
 }
 

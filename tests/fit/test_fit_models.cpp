@@ -9,7 +9,9 @@
 #include <cmath>
 #include <random>
 
+#include "fit/fit_problem.h"
 #include "fit/fit_rtable.h"
+#include "fit/fit_slopes.h"
 #include "fit/learned_slopes.h"
 #include "model/embrechts.h"
 #include "model/gaussian_slopes.h"
@@ -163,6 +165,95 @@ TEST_CASE("a share of single scattering that goes to 0 is dropped: the fit is th
   CHECK(param(b, "n").value == doctest::Approx(1.5).epsilon(kNoiseFreeTol));
 }
 
+TEST_CASE("recovery: Gaussian slopes with forward single scatterers (Henyey-Greenstein g), noise-free and 5 % noise") {
+  const double s = 1.4;
+  SurfaceParams p = surface(1.6, 0.7 * s * s / 4, 0.25, s);
+  p.volume = {VolumeLobeType::rough_diffuse, 0.3, 0.4, 0.5};
+  const EmbrechtsModel truth(p);
+  const std::vector<Truth> truths{{"n", 1.6}, {"s", s}, {"alpha_sc", *p.alpha_sc}, {"alpha_v", 0.25},
+                                  {"volume_roughness", 0.3}, {"volume_single_scattering", 0.4},
+                                  {"volume_phase_asymmetry", 0.5}};
+  for (double noise : {0.0, 0.05}) {
+    CAPTURE(noise);
+    FitOptions o = options_for("gaussian", VolumeLobeType::rough_diffuse);
+    o.single_scattering = true;
+    o.phase_asymmetry = true;
+    const FitResult f = fit_rtable(synthetic(truth, 1.0, noise, 23u), o);
+    INFO(format_fit_report(f, true));
+    CHECK_FALSE(f.single_scattering_dropped);
+    check_parameters(f, truths, noise, kNoiseFreeTol);
+    if (noise == 0.0) CHECK(f.rms_log_error < 2e-3);
+    CHECK(f.surface.volume.phase_asymmetry == doctest::Approx(param(f, "volume_phase_asymmetry").value));
+  }
+  // The asymmetry acts through the share only: asked for alone it is refused.
+  FitOptions alone = options_for("gaussian", VolumeLobeType::lambertian);
+  alone.phase_asymmetry = true;
+  CHECK_THROWS_AS(fit_rtable(synthetic(truth, 1.0, 0.0, 23u), alone), std::invalid_argument);
+}
+
+TEST_CASE("the fit's analytic derivatives (f, alpha_v, sigma, t, g) equal central differences of its residuals") {
+  const double s = 1.4;
+  SurfaceParams p = surface(1.6, 0.7 * s * s / 4, 0.25, s);
+  p.volume = {VolumeLobeType::rough_diffuse, 0.3, 0.4, 0.5};
+  const MeasuredTable table = synthetic(EmbrechtsModel(p), 1.0, 0.05, 43u);
+  FitOptions o = options_for("gaussian", VolumeLobeType::rough_diffuse);
+  o.single_scattering = true;
+  o.phase_asymmetry = true;
+  const auto slopes = parametric_slope_model("gaussian");
+  fit_detail::Problem problem = fit_detail::make_problem({table}, o, *slopes);
+  problem.evaluator = slopes->evaluator(problem.geometry);
+  REQUIRE(problem.phase_index() == 5);
+  REQUIRE(problem.slope_offset() == 6);
+  const std::vector<double> x{1.55, 0.6, 0.2, 0.35, 0.3, 0.6, std::log(1.3)};
+  std::vector<double> res, jac;
+  fit_detail::jacobian_at(problem, x, res, jac, nullptr);
+  const FitTerms terms = fit_detail::terms_of(problem, x.data());
+  const std::size_t np = problem.n_params();
+  for (std::size_t j : {fit_detail::Problem::kF, fit_detail::Problem::kAlphaV, fit_detail::Problem::kSigma,
+                        problem.single_index(), problem.phase_index()}) {
+    const double h = 1e-6;
+    std::vector<double> xp = x, xm = x;
+    xp[j] += h;
+    xm[j] -= h;
+    const std::vector<double> rp = fit_detail::residuals_of(problem, terms, xp.data());
+    const std::vector<double> rm = fit_detail::residuals_of(problem, terms, xm.data());
+    double worst = 0.0;
+    for (std::size_t i = 0; i < rp.size(); ++i) {
+      const double fd = (rp[i] - rm[i]) / (2 * h);
+      worst = std::max(worst, std::abs(jac[i * np + j] - fd) / std::max(1.0, std::abs(fd)));
+    }
+    INFO("coordinate " << j);
+    CHECK(worst < 1e-6);
+  }
+}
+
+TEST_CASE("a rough-diffuse roughness that goes to 0 is dropped: the fit is the Lambertian lobe's") {
+  const double s = 1.3;
+  SurfaceParams p = surface(1.55, 0.6 * s * s / 4, 0.25, s);
+  p.volume = {VolumeLobeType::lambertian, 0.0, 0.4};  // Lambertian base with a share: no roughness in it
+  const MeasuredTable table = synthetic(EmbrechtsModel(p), 1.0, 0.0, 37u);
+  FitOptions rough = options_for("gaussian", VolumeLobeType::rough_diffuse);
+  rough.single_scattering = true;
+  FitOptions lambert = options_for("gaussian", VolumeLobeType::lambertian);
+  lambert.single_scattering = true;
+  const FitResult a = fit_rtable(table, rough), b = fit_rtable(table, lambert);
+  INFO(format_fit_report(a, true));
+  if (a.volume_roughness_dropped) {
+    CHECK(a.options.volume == VolumeLobeType::lambertian);
+    CHECK(a.surface.volume.type == VolumeLobeType::lambertian);
+    CHECK(fit_volume_name(a).find("dropped") != std::string::npos);
+    CHECK(a.parameters_at_bound().empty());
+    REQUIRE(a.parameters.size() == b.parameters.size());
+    for (std::size_t k = 0; k < a.parameters.size(); ++k) {
+      INFO(a.parameters[k].name);
+      CHECK(a.parameters[k].value == doctest::Approx(b.parameters[k].value).epsilon(1e-4));
+    }
+  } else {
+    CHECK(param(a, "volume_roughness").value < 1e-3);
+  }
+  CHECK(param(b, "volume_single_scattering").value == doctest::Approx(0.4).epsilon(kNoiseFreeTol));
+}
+
 TEST_CASE("recovery: Student-t slopes, noise-free and 5 % noise") {
   const double s = 1.2, nu = 4.0;
   const auto slopes = std::make_shared<StudentTSlopes>(s, nu);
@@ -312,6 +403,38 @@ TEST_CASE("recovery: the shipped recipe's model (learned density, rough-diffuse 
     // Noise-free: the density's interpolation error (~1 %) moves the volume parameters by a few percent.
     for (const Truth& t : std::vector<Truth>{{"n", 1.6}, {"alpha_v", 0.2}, {"volume_roughness", 0.25},
                                              {"volume_single_scattering", 0.4}}) {
+      const FitParameter& q = param(f, t.name);
+      INFO(t.name << ": fitted " << q.value << " +- " << q.sigma << ", true " << t.value);
+      CHECK_FALSE(q.at_bound);
+      if (noise == 0.0) CHECK(std::abs(q.value - t.value) <= 0.05 * t.value);
+      else CHECK(std::abs(q.value - t.value) <= 3.0 * q.sigma);
+    }
+  }
+}
+
+TEST_CASE("recovery: the learned density with forward single scatterers (Henyey-Greenstein g)") {
+  // Truth: the heavy-tailed density, the rough-diffuse lobe and a small share of strongly forward scatterers, the
+  // shape C1 takes; the fit follows both of its paths (isotropic and forward starts).
+  const auto slopes = heavy_tailed_density();
+  SurfaceParams p = surface(1.6, 0.6 * slopes->energy_consistent_alpha_sc(), 0.2, 1.0);
+  p.shadowing = ShadowingCombination::smith_height_correlated;
+  p.volume = {VolumeLobeType::rough_diffuse, 0.25, 0.1, 0.8};
+  const EmbrechtsModel truth(p, slopes);
+  for (double noise : {0.0, 0.05}) {
+    CAPTURE(noise);
+    FitOptions o = options_for("tabulated", VolumeLobeType::rough_diffuse);
+    o.single_scattering = true;
+    o.phase_asymmetry = true;
+    o.shadowing = ShadowingCombination::smith_height_correlated;
+    o.knots = 20;
+    const FitResult f = fit_rtable(synthetic(truth, 1.0, noise, 41u), o);
+    INFO(format_fit_report(f, true));
+    REQUIRE(f.covariance_ok);
+    CHECK_FALSE(f.single_scattering_dropped);
+    if (noise == 0.0) CHECK(f.rms_log_error < 0.015);
+    if (noise > 0.0) CHECK(f.residual_variance == doctest::Approx(noise * noise).epsilon(0.15));
+    for (const Truth& t : std::vector<Truth>{{"n", 1.6}, {"alpha_v", 0.2}, {"volume_roughness", 0.25},
+                                             {"volume_single_scattering", 0.1}, {"volume_phase_asymmetry", 0.8}}) {
       const FitParameter& q = param(f, t.name);
       INFO(t.name << ": fitted " << q.value << " +- " << q.sigma << ", true " << t.value);
       CHECK_FALSE(q.at_bound);

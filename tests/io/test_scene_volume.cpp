@@ -77,3 +77,23 @@ TEST_CASE("surface.volume.single_scattering: its share for either type, written 
   CHECK(contains(high, "single_scattering"));
   CHECK(!error_of(R"({"n": 1.5, "s": 1, "volume": {"type": "lambertian", "single_scattering": -0.1}})").empty());
 }
+
+TEST_CASE("surface.volume.phase_asymmetry: the single scatterers' asymmetry, written back, and checked") {
+  const Scene a = parse(R"({"n": 1.5, "s": 0.8, "volume": {"type": "lambertian", "single_scattering": 0.3,
+                             "phase_asymmetry": 0.7}})");
+  CHECK(a.surface.volume.phase_asymmetry == 0.7);
+  CHECK(make_model(a)->volume_lobe().phase_asymmetry == 0.7);
+  const nlohmann::json j = scene_to_json(a);
+  CHECK(j["surface"]["volume"]["phase_asymmetry"] == 0.7);
+  CHECK(parse_scene(j.dump(), "again.json").surface.volume.phase_asymmetry == 0.7);
+  CHECK_FALSE(scene_to_json(default_scene())["surface"]["volume"].contains("phase_asymmetry"));
+  for (const char* bad : {"0.96", "-1", "2"}) {
+    const std::string e = error_of(std::string(R"({"n": 1.5, "s": 1, "volume": {"type": "lambertian", "single_scattering": 0.5, "phase_asymmetry": )") +
+                                   bad + "}}");
+    INFO(e);
+    CHECK(contains(e, "phase_asymmetry"));
+  }
+  // The lambertian type names it among its keys.
+  const std::string r = error_of(R"({"n": 1.5, "s": 1, "volume": {"type": "lambertian", "roughness": 0.2}})");
+  CHECK(contains(r, "phase_asymmetry"));
+}

@@ -3,7 +3,9 @@
 // reciprocity and positivity, the directional albedo by brute-force quadrature over the hemisphere against the
 // closed form and its limits (1 at grazing, 1 - ln 2 at normal incidence), the bound <= 1, the mixture's limits
 // (share 0 is the base lobe bit for bit, share 1 the single-scattering lobe), finite values where both directions
-// are grazing, and the range check of the share.
+// are grazing, and the range check of the share. With a Henyey-Greenstein phase function (asymmetry g): the lobe
+// written from its definition, reciprocal, its albedo against brute force and <= 1 on a grid of incidences and g,
+// g = 0 the isotropic lobe bit for bit, and the range check of g.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -11,6 +13,7 @@
 
 #include "model/embrechts.h"
 #include "model/geometry.h"
+#include "model/phase_henyey_greenstein.h"
 #include "model/volume_lobe.h"
 #include "model/volume_rough_diffuse.h"
 #include "model/volume_single_scattering.h"
@@ -32,6 +35,21 @@ double brute_albedo(const F& lobe, int n) {
     }
   }
   return sum * (1.0 / n) * (kPi / n) / kPi;
+}
+
+// The same by the midpoint rule in (theta_o, phi_o), which resolves the peaks of a strongly asymmetric phase
+// function at the zenith (backward, normal incidence) and at the horizon (forward, grazing) alike.
+template <class F>
+double brute_albedo_theta(const F& lobe, int n) {
+  double sum = 0.0;
+  for (int a = 0; a < n; ++a) {
+    const double th = (a + 0.5) * 0.5 * kPi / n, mu = std::cos(th), st = std::sin(th);
+    for (int b = 0; b < 2 * n; ++b) {
+      const double phi = (b + 0.5) * kPi / n;
+      sum += lobe(Vec3{st * std::cos(phi), st * std::sin(phi), mu}) * mu * st;
+    }
+  }
+  return sum * (0.5 * kPi / n) * (kPi / n) / kPi;
 }
 
 }  // namespace
@@ -118,5 +136,82 @@ TEST_CASE("the single-scattering lobe is finite where both directions are grazin
   }
   SurfaceParams ok;
   ok.volume = {VolumeLobeType::lambertian, 0.0, 1.0};
+  CHECK(validate_surface(ok, 0.25).empty());
+}
+
+TEST_CASE("single-scattering lobe with a Henyey-Greenstein phase function: its definition, reciprocal, g = 0 exactly") {
+  std::mt19937_64 rng(11);
+  for (double g : {-0.9, -0.3, 0.4, 0.95}) {
+    for (int k = 0; k < 5000; ++k) {
+      const Vec3 a = rbtest::random_upper_direction(rng), b = rbtest::random_upper_direction(rng);
+      const double ab = single_scattering_lobe(a, b, g), ba = single_scattering_lobe(b, a, g);
+      // The light travels along -a and leaves along b: cos T = -a . b.
+      const double c = -(a.x * b.x + a.y * b.y + a.z * b.z);
+      const double expected = (1 - g * g) / std::pow(1 + g * g - 2 * g * c, 1.5) / (2.0 * (a.z + b.z));
+      if (!(std::abs(ab - ba) <= 1e-15 * ab) || !(ab > 0.0) || !(std::abs(ab - expected) <= 1e-13 * expected)) {
+        INFO("g = " << g);
+        CHECK(ab == doctest::Approx(ba).epsilon(1e-15));
+        CHECK(ab > 0.0);
+        CHECK(ab == doctest::Approx(expected).epsilon(1e-13));
+        break;
+      }
+    }
+  }
+  for (int k = 0; k < 2000; ++k) {
+    const Vec3 a = rbtest::random_upper_direction(rng), b = rbtest::random_upper_direction(rng);
+    CHECK(single_scattering_lobe(a, b, 0.0) == single_scattering_isotropic(a, b));
+  }
+  // Forward scatterers brighten the forward direction (beta = 0 of the road geometry): grazing light, grazing view.
+  const Vec3 light = direction_from_angles(deg_to_rad(80.0), 0.0), forward = direction_from_angles(deg_to_rad(80.0), kPi);
+  CHECK(single_scattering_lobe(light, forward, 0.8) > 5.0 * single_scattering_lobe(light, forward, 0.0));
+  CHECK(single_scattering_lobe(light, light, -0.8) > 10.0 * single_scattering_lobe(light, light, 0.0));
+}
+
+TEST_CASE("single-scattering albedo with a phase function: against brute force, -> 1 at grazing, <= 1 everywhere") {
+  for (double g : {-0.95, -0.5, 0.3, 0.8, 0.95})
+    for (double theta_deg : {0.0, 30.0, 60.0, 80.0, 88.0}) {
+      const Vec3 w_i = direction_from_angles(deg_to_rad(theta_deg), 0.0);
+      const double brute = brute_albedo_theta([&](Vec3 w_o) { return single_scattering_lobe(w_i, w_o, g); }, 1200);
+      INFO("g = " << g << ", theta = " << theta_deg);
+      CHECK(single_scattering_albedo(w_i.z, g) == doctest::Approx(brute).epsilon(1e-4));
+    }
+  // g = 0 is the closed form; at grazing incidence half of the scattered light goes up, whatever g: albedo 1.
+  CHECK(single_scattering_albedo(0.3, 0.0) == 1.0 - 0.3 * std::log1p(1.0 / 0.3));
+  for (double g : {-0.95, 0.5, 0.95}) CHECK(single_scattering_albedo(1e-7, g) == doctest::Approx(1.0).epsilon(3e-4));
+  // The bound of the energy contract on a grid of incidences and asymmetries.
+  double worst = 0.0;
+  for (int gi = -19; gi <= 19; ++gi)
+    for (int ci = 0; ci <= 100; ++ci) {
+      const double c = ci == 0 ? 1e-6 : std::pow(ci / 100.0, 2.0);
+      worst = std::max(worst, single_scattering_albedo(c, 0.05 * gi));
+    }
+  CHECK(worst <= 1.0);
+  CHECK(worst > 0.99);
+}
+
+TEST_CASE("the phase function's asymmetry in the lobe: mixed by the share, and checked") {
+  const VolumeLobe mixed{VolumeLobeType::rough_diffuse, 0.4, 0.3, 0.6};
+  std::mt19937_64 rng(13);
+  for (int k = 0; k < 1000; ++k) {
+    const Vec3 a = rbtest::random_upper_direction(rng), b = rbtest::random_upper_direction(rng);
+    CHECK(mixed.factor(a, b) ==
+          doctest::Approx(0.7 * rough_diffuse_lobe(a, b, 0.4) + 0.3 * single_scattering_lobe(a, b, 0.6)).epsilon(1e-14));
+  }
+  for (double theta_deg : {0.0, 50.0, 85.0}) {
+    const Vec3 w_i = direction_from_angles(deg_to_rad(theta_deg), 0.0);
+    const double brute = brute_albedo_theta([&](Vec3 w_o) { return mixed.factor(w_i, w_o); }, 800);
+    CHECK(mixed.albedo(w_i.z) == doctest::Approx(brute).epsilon(2e-4));
+    CHECK(mixed.albedo(w_i.z) <= 1.0);
+  }
+  for (double bad : {-0.96, 0.951, 1.0, std::nan("")}) {
+    SurfaceParams p;
+    p.volume = {VolumeLobeType::lambertian, 0.0, 0.5, bad};
+    const std::string msg = validate_surface(p, 0.25);
+    INFO(msg);
+    CHECK(msg.find("surface.volume.phase_asymmetry") != std::string::npos);
+    CHECK(msg.find("-0.95 <= phase_asymmetry <= 0.95") != std::string::npos);
+  }
+  SurfaceParams ok;
+  ok.volume = {VolumeLobeType::lambertian, 0.0, 0.5, -0.95};
   CHECK(validate_surface(ok, 0.25).empty());
 }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <functional>
+#include <tuple>
 #include <utility>
 
 #include "integrate/rho_surf.h"
@@ -80,14 +81,17 @@ TEST_CASE("Directional albedo of all terms together is <= 1 for every incidence 
 
 TEST_CASE("Directional albedo of all terms is <= 1 with the rough-diffuse and single-scattering volume lobes") {
   // total(theta1) = rho_surf(theta1) + alpha_v (1 - rho_surf(theta1)) (1/pi) int (1 - rho_surf(theta2)) L cos2 dw2,
-  // the lobe integral by the midpoint rule over the hemisphere; t = 1 is the single-scattering lobe alone.
+  // the lobe integral by the midpoint rule over the hemisphere; t = 1 is the single-scattering lobe alone, g its
+  // phase function's asymmetry.
+  using Lobe = std::tuple<double, double, double>;  // sigma, t, g
   for (double s : {0.3, 1.0, 5.0})
-    for (auto [sigma, t] : {std::pair{0.3, 0.0}, std::pair{1.0, 0.0}, std::pair{0.5, 0.4}, std::pair{0.0, 1.0}}) {
+    for (auto [sigma, t, g] : {Lobe{0.3, 0.0, 0.0}, Lobe{1.0, 0.0, 0.0}, Lobe{0.5, 0.4, 0.0}, Lobe{0.0, 1.0, 0.0},
+                               Lobe{0.5, 0.4, 0.8}, Lobe{0.0, 1.0, -0.9}, Lobe{0.0, 1.0, 0.6}}) {
       SurfaceParams p;
       p.ior = {1.6, 0.0};
       p.s = s;
       p.alpha_v = 1.0;
-      p.volume = {VolumeLobeType::rough_diffuse, sigma, t};
+      p.volume = {VolumeLobeType::rough_diffuse, sigma, t, g};
       const EmbrechtsModel m(p);
       const RhoSurfTable rho(m, 1e-6);
       for (double theta_deg : {0.0, 30.0, 60.0, 80.0, 89.0, 90.0}) {
@@ -104,7 +108,7 @@ TEST_CASE("Directional albedo of all terms is <= 1 with the rough-diffuse and si
         }
         const double volume = sum * (1.0 / n) * (kPi / n);
         const double total = rho(deg_to_rad(theta_deg)) + volume;
-        INFO("s = " << s << ", sigma = " << sigma << ", t = " << t << ", theta = " << theta_deg
+        INFO("s = " << s << ", sigma = " << sigma << ", t = " << t << ", g = " << g << ", theta = " << theta_deg
                      << ", total = " << total);
         CHECK(volume <= (1.0 - rho(deg_to_rad(theta_deg))) * (1.0 + 1e-3));
         CHECK(total <= 1.0 + 1e-3);

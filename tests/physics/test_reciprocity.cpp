@@ -38,7 +38,7 @@ TEST_CASE("Rough term and volume term are reciprocal over random directions and 
   }
 }
 
-TEST_CASE("The volume term with the rough-diffuse lobe (and a share of single scattering) is reciprocal") {
+TEST_CASE("The volume term with the rough-diffuse lobe (and a share of single scattering, any asymmetry) is reciprocal") {
   std::mt19937_64 rng(777);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int surface = 0; surface < 20; ++surface) {
@@ -46,7 +46,8 @@ TEST_CASE("The volume term with the rough-diffuse lobe (and a share of single sc
     p.ior = {1.0 + 2.0 * u(rng), 0.0};
     p.s = 0.1 + 5.0 * u(rng);
     p.alpha_v = u(rng);
-    p.volume = {VolumeLobeType::rough_diffuse, u(rng), surface % 2 == 0 ? u(rng) : 0.0};
+    p.volume = {VolumeLobeType::rough_diffuse, u(rng), surface % 2 == 0 ? u(rng) : 0.0,
+                surface % 4 == 0 ? 0.95 * (2.0 * u(rng) - 1.0) : 0.0};
     const EmbrechtsModel m(p);
     for (int k = 0; k < 2000; ++k) {
       const Vec3 a = rbtest::random_upper_direction(rng), b = rbtest::random_upper_direction(rng);

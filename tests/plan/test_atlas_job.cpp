@@ -121,6 +121,19 @@ TEST_CASE("atlas spec: an axis of the single-scattering share, for a base scene 
   CHECK(e.find("axes.volume_single_scattering[1] 1.5 is out of range") != std::string::npos);
 }
 
+TEST_CASE("atlas spec: an axis of the single scatterers' asymmetry, beside a share") {
+  const AtlasSpec spec = parse_atlas_spec(R"({"scene": {"surface": {"n": 1.5, "s": 0.5, "volume": {"type": "lambertian",
+      "single_scattering": 0.4}}}, "axes": {"volume_phase_asymmetry": [-0.5, 0, 0.9]}})", "spec.json");
+  REQUIRE(spec.axes.size() == 1);
+  for (std::size_t k = 0; k < 3; ++k) {
+    const Scene s = atlas_entry_scene(spec, k);
+    CHECK(s.surface.volume.phase_asymmetry == spec.axes[0].values[k]);
+    CHECK(s.surface.volume.single_scattering == 0.4);
+  }
+  const std::string e = spec_error(R"({"scene": {"surface": {"n": 1.5, "s": 0.5}}, "axes": {"volume_phase_asymmetry": [0.5, 0.99]}})");
+  CHECK(e.find("axes.volume_phase_asymmetry[1] 0.99 is out of range") != std::string::npos);
+}
+
 TEST_CASE("atlas spec: bad input names the field and the allowed range") {
   const std::string base = R"("scene": {"surface": {"n": 1.5, "s": 0.5}})";
   auto spec = [&](const std::string& rest) { return "{" + base + ", " + rest + "}"; };

@@ -123,6 +123,9 @@ def main():
         p = run([binary, "fit", r1, "--road", os.path.join(tmp, "missing-road.json"), "-o", os.path.join(tmp, "no.h5")])
         check(p.returncode == 2 and "missing-road.json" in p.stderr and not os.path.exists(os.path.join(tmp, "no.h5")),
               f"missing road: {p.returncode} {p.stderr}")
+        p = run([binary, "fit", r1, "--phase-asymmetry", "-o", os.path.join(tmp, "no.h5")])
+        check(p.returncode == 2 and "--phase-asymmetry: needs --single-scattering" in p.stderr
+              and not os.path.exists(os.path.join(tmp, "no.h5")), f"asymmetry alone: {p.returncode} {p.stderr}")
     return harness.summary()
 
 

@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""The rough-diffuse volume lobe (surface.volume), alone and with a share of single scattering, through every path
+"""The rough-diffuse volume lobe (surface.volume), alone and with a share of single scattering (isotropic scatterers
+and a Henyey-Greenstein phase function), through every path
 that writes the volume term, read with h5py and checked against the lobe written here from its definition
 (docs/volume.md), not the code's:
 
@@ -27,13 +28,16 @@ from harness import check  # noqa: E402
 C = 0.5 - 2.0 / (3.0 * math.pi)
 
 
-def lobe(wi, wo, sigma, share=0.0):
+def lobe(wi, wo, sigma, share=0.0, g=0.0):
     """Fujii's form of the Oren-Nayar lobe: (1 + sigma s/t) / (1 + C sigma), s = wi.wo - cos1 cos2, mixed with the
-    share `share` of the Lommel-Seeliger lobe 1 / (2 (cos1 + cos2))."""
+    share `share` of the single-scattering lobe P(cos T) / (2 (cos1 + cos2)), P the Henyey-Greenstein phase
+    function (1 - g^2) / (1 + g^2 - 2 g cos T)^1.5 of the scattering angle, cos T = -wi.wo."""
     s = wi[..., 0] * wo[..., 0] + wi[..., 1] * wo[..., 1]
     t = np.where(s > 0, np.maximum(np.maximum(wi[..., 2], wo[..., 2]), 1e-6), 1.0)
     rough = (1.0 + sigma * s / t) / (1.0 + C * sigma)
-    return (1.0 - share) * rough + share * 0.5 / (wi[..., 2] + wo[..., 2])
+    cos_t = -(s + wi[..., 2] * wo[..., 2])
+    phase = (1.0 - g * g) / (1.0 + g * g - 2.0 * g * cos_t) ** 1.5
+    return (1.0 - share) * rough + share * phase * 0.5 / (wi[..., 2] + wo[..., 2])
 
 
 def direction(theta_deg, phi_deg):
@@ -44,16 +48,18 @@ def direction(theta_deg, phi_deg):
 def main():
     binary, _ = harness.arguments()
     sigma, alpha_v = 0.6, 0.3
-    for share in (0.0, 0.35):
-        lobe_and_paths(binary, sigma, alpha_v, share)
+    for share, g in ((0.0, 0.0), (0.35, 0.0), (0.35, 0.7)):
+        lobe_and_paths(binary, sigma, alpha_v, share, g)
     return harness.summary()
 
 
-def lobe_and_paths(binary, sigma, alpha_v, share):
-    lobe_of = lambda wi, wo: lobe(wi, wo, sigma, share)  # noqa: E731
+def lobe_and_paths(binary, sigma, alpha_v, share, asymmetry):
+    lobe_of = lambda wi, wo: lobe(wi, wo, sigma, share, asymmetry)  # noqa: E731
     volume_json = {"type": "rough_diffuse", "roughness": sigma}
     if share:
         volume_json["single_scattering"] = share
+    if asymmetry:
+        volume_json["phase_asymmetry"] = asymmetry
     print("-- lobe %s" % json.dumps(volume_json))
     with tempfile.TemporaryDirectory() as tmp:
         def scene(name, volume, extra=None):
