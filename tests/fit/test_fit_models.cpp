@@ -381,28 +381,32 @@ TEST_CASE("recovery: learned density from a table of a tabulated (non-Gaussian) 
   }
 }
 
-TEST_CASE("recovery: the shipped recipe's model (learned density, rough-diffuse lobe, single scattering)") {
-  // Truth: the heavy-tailed density, with the volume lobe of the learned recipe.
+namespace {
+
+// The learned density with the recipe's shadowing and a rough-diffuse lobe with a share of single scattering
+// (and its asymmetry when `phase`), fitted with K = 20 to a table of the heavy-tailed density with the volume lobe
+// `volume`, noise-free and with 5 % noise; the volume parameters and n recovered. Noise-free: the density's
+// interpolation error (~1 %) moves the volume parameters by a few percent.
+void check_learned_recovery(const VolumeLobe& volume, bool phase, unsigned seed, const std::vector<Truth>& truths) {
   const auto slopes = heavy_tailed_density();
   SurfaceParams p = surface(1.6, 0.6 * slopes->energy_consistent_alpha_sc(), 0.2, 1.0);
   p.shadowing = ShadowingCombination::smith_height_correlated;
-  p.volume = {VolumeLobeType::rough_diffuse, 0.25, 0.4};
+  p.volume = volume;
   const EmbrechtsModel truth(p, slopes);
   for (double noise : {0.0, 0.05}) {
     CAPTURE(noise);
     FitOptions o = options_for("tabulated", VolumeLobeType::rough_diffuse);
     o.single_scattering = true;
+    o.phase_asymmetry = phase;
     o.shadowing = ShadowingCombination::smith_height_correlated;
     o.knots = 20;
-    const FitResult f = fit_rtable(synthetic(truth, 1.0, noise, 31u), o);
+    const FitResult f = fit_rtable(synthetic(truth, 1.0, noise, seed), o);
     INFO(format_fit_report(f, true));
     REQUIRE(f.covariance_ok);
     CHECK_FALSE(f.single_scattering_dropped);
     if (noise == 0.0) CHECK(f.rms_log_error < 0.015);
     if (noise > 0.0) CHECK(f.residual_variance == doctest::Approx(noise * noise).epsilon(0.15));
-    // Noise-free: the density's interpolation error (~1 %) moves the volume parameters by a few percent.
-    for (const Truth& t : std::vector<Truth>{{"n", 1.6}, {"alpha_v", 0.2}, {"volume_roughness", 0.25},
-                                             {"volume_single_scattering", 0.4}}) {
+    for (const Truth& t : truths) {
       const FitParameter& q = param(f, t.name);
       INFO(t.name << ": fitted " << q.value << " +- " << q.sigma << ", true " << t.value);
       CHECK_FALSE(q.at_bound);
@@ -412,36 +416,18 @@ TEST_CASE("recovery: the shipped recipe's model (learned density, rough-diffuse 
   }
 }
 
+}  // namespace
+
+TEST_CASE("recovery: the shipped recipe's model (learned density, rough-diffuse lobe, single scattering)") {
+  check_learned_recovery({VolumeLobeType::rough_diffuse, 0.25, 0.4}, false, 31u,
+                         {{"n", 1.6}, {"alpha_v", 0.2}, {"volume_roughness", 0.25}, {"volume_single_scattering", 0.4}});
+}
+
 TEST_CASE("recovery: the learned density with forward single scatterers (Henyey-Greenstein g)") {
-  // Truth: the heavy-tailed density, the rough-diffuse lobe and a small share of strongly forward scatterers, the
-  // shape C1 takes; the fit follows both of its paths (isotropic and forward starts).
-  const auto slopes = heavy_tailed_density();
-  SurfaceParams p = surface(1.6, 0.6 * slopes->energy_consistent_alpha_sc(), 0.2, 1.0);
-  p.shadowing = ShadowingCombination::smith_height_correlated;
-  p.volume = {VolumeLobeType::rough_diffuse, 0.25, 0.1, 0.8};
-  const EmbrechtsModel truth(p, slopes);
-  for (double noise : {0.0, 0.05}) {
-    CAPTURE(noise);
-    FitOptions o = options_for("tabulated", VolumeLobeType::rough_diffuse);
-    o.single_scattering = true;
-    o.phase_asymmetry = true;
-    o.shadowing = ShadowingCombination::smith_height_correlated;
-    o.knots = 20;
-    const FitResult f = fit_rtable(synthetic(truth, 1.0, noise, 41u), o);
-    INFO(format_fit_report(f, true));
-    REQUIRE(f.covariance_ok);
-    CHECK_FALSE(f.single_scattering_dropped);
-    if (noise == 0.0) CHECK(f.rms_log_error < 0.015);
-    if (noise > 0.0) CHECK(f.residual_variance == doctest::Approx(noise * noise).epsilon(0.15));
-    for (const Truth& t : std::vector<Truth>{{"n", 1.6}, {"alpha_v", 0.2}, {"volume_roughness", 0.25},
-                                             {"volume_single_scattering", 0.1}, {"volume_phase_asymmetry", 0.8}}) {
-      const FitParameter& q = param(f, t.name);
-      INFO(t.name << ": fitted " << q.value << " +- " << q.sigma << ", true " << t.value);
-      CHECK_FALSE(q.at_bound);
-      if (noise == 0.0) CHECK(std::abs(q.value - t.value) <= 0.05 * t.value);
-      else CHECK(std::abs(q.value - t.value) <= 3.0 * q.sigma);
-    }
-  }
+  // A small share of strongly forward scatterers, the shape C1 takes; the fit follows both of its paths.
+  check_learned_recovery({VolumeLobeType::rough_diffuse, 0.25, 0.1, 0.8}, true, 41u,
+                         {{"n", 1.6}, {"alpha_v", 0.2}, {"volume_roughness", 0.25}, {"volume_single_scattering", 0.1},
+                          {"volume_phase_asymmetry", 0.8}});
 }
 
 TEST_CASE("multi-angle fit: one parameter set from tables at 1, 2.29 and 5 deg, the error per angle") {
