@@ -142,41 +142,43 @@ TXT
 
 ## Targets met and missed
 
-**Learned fits** (tabulated density + rough-diffuse volume lobe with a share of single scattering and its
-scatterers' Henyey-Greenstein phase function, the recipe above):
+**Learned fits** (tabulated density with free steps + rough-diffuse volume lobe with a share of single scattering
+and its scatterers' Henyey-Greenstein phase function, the recipe above):
 
-- Every target met: R2 (rms 9.3 %, S1 −0.4 %, class R2/C2, n = 1.71, no parameter at a bound; its roughness σ goes
-  to 0 and is dropped, so its lobe is the Lambertian one with backward single scatterers, g = −0.34) and R3 (7.5 %,
-  S1 −0.1 %, R3/C2, n = 1.66, none at a bound). R1 (8.2 %), R4 (9.9 %) and C1 (9.6 %) meet every target but one
-  parameter on a bound each (below); C2 misses the rms target and has two parameters on a bound.
+- Every target met: R1 (rms 8.2 %, S1 +2.5 %, class R1/C1, n = 1.45, no parameter at a bound), R2 (9.3 %,
+  S1 −0.4 %, R2/C2, n = 1.71, none), R3 (7.5 %, S1 −0.1 %, R3/C2, n = 1.66, none) and C1 (9.6 %, S1 −1.4 %,
+  R1/C1, n = 1.67, none). In R1 and R2 the roughness σ goes to 0 and is dropped: their lobe is the Lambertian one
+  with backward single scatterers. R4 (9.9 %) meets every target but one: its rough amplitude sits at the energy
+  limit f = 1. C2 misses the rms target, and its asymmetry g sits on its bound.
 - rms log error ≤ 10 %: met by R3 (7.5 %), R1 (8.2 %), R2 (9.3 %), C1 (9.6 %) and R4 (9.9 %); missed by C2
   (12.4 %), by 2.4 points. The phase function takes 0.5–2.0 points off every table against isotropic scatterers
   with the same prior (the recipe without `--phase-asymmetry`: R1 8.7, R2 10.1, R3 8.2, R4 10.5, C1 11.6,
   C2 12.9 %): C1 takes a small share (t = 0.025) of strongly forward scatterers (g = 0.90), which
-  follows its forward peak at grazing incidence; R1 and R2 take backward ones (g = −0.20, −0.34), R3 and R4 mildly forward ones (g = 0.29, 0.16). The held-out check shows
-  that more knots would not close C2's gap: from K = 13 to 20 the held-out error falls by 0.0–1.1 points (and is
+  follows its forward peak at grazing incidence; R1 and R2 take backward ones (g = −0.20, −0.34), R3 and R4
+  mildly forward ones (g = 0.29, 0.16). The held-out check shows that more knots would not close C2's gap: from K = 13 to 20 the held-out error falls by 0.0–1.1 points (and is
   never above the fitted error by more than 2.0 points: no over-fitting). The max error per table is 28–67 %.
   Where C2 misses ([docs/fit-data/residuals-by-size.md](../docs/fit-data/residuals-by-size.md)): mostly in the
   well-resolved cells (11.2 % on those printed 10 or more): its forward peak is narrower in β than the model's
   (at tan γ 4–9 the fit is up to 39 % high at β 2–10° and close at β = 0), and the asymmetry g goes to its bound
   0.95 trying to narrow it. More freedom does not reach the target on unseen cells
   ([docs/fit-data/floor-study.md](../docs/fit-data/floor-study.md)).
-- S1 within 5 %: met by all six (−2.7 … +2.8 %), with S1 weighted in the objective (`--weight-s1 10`); the
+- S1 within 5 %: met by all six (−2.7 … +2.5 %), with S1 weighted in the objective (`--weight-s1 10`); the
   rms errors above include what that weight costs.
 - Class right: all six (R and C classes).
-- n ∈ [1.3, 2.0]: met by all six (1.44–1.76), with the prior @PRIOR@ of road binders and aggregates
+- n ∈ [1.3, 2.0]: met by all six (1.45–1.76), with the prior @PRIOR@ of road binders and aggregates
   ([docs/fit.md](../docs/fit.md), "Index prior"). The prior does the work: with N(1.6, 0.05²) R1's n goes to 1.26,
   with N(1.6, 0.1²) R1, R2 and C2 end at 1.21, 2.03 and 2.13 ([docs/fit-data/prior-study.md](../docs/fit-data/prior-study.md)).
   The learned density and the Fresnel contrast trade against each other (the ± of n is 0.020–0.034).
-- No parameter at a bound: met by R2 and R3. In R1 the step of w_8 (slopes 0.19–0.27), and in C1 and C2 the step
-  of w_7 (slopes 0.13–0.19), sit on the monotonicity bound: the table asks for a shoulder (a density that rises
-  again), which a monotone density cannot give, so it goes flat there. In R4 the rough amplitude sits at the energy
+- No parameter at a bound: met by R1, R2, R3 and C1. With a monotone density (`--density-steps monotone`) the step
+  of w_8 in R1 (slopes 0.19–0.27) and of w_7 in C1 and C2 (slopes 0.13–0.19) sit on the monotonicity bound: these
+  tables ask for a shoulder (a density that rises again), and a monotone density goes flat there. The recipe
+  releases the steps at the chosen K, so the density can follow it; the rms changes by less than 0.1 point. In R4 the rough amplitude sits at the energy
   limit α_sc = α_sc_ref (f = 1): the table asks for more rough reflection than energy conservation lets the density
   give. In C2 the asymmetry g sits on its upper bound 0.95.
 - α_sc is poorly determined in every learned fit (σ about as large as the value): α_sc = f·(π/4)·w(0) and w(0),
   the density of slopes below r_1 ≈ 0.02, is seen by no cell of a table; f (the energy fraction) is determined to
   3–10 %.
-- ≤ 2 s per fit on 2 threads: met by all six, medians of five runs 1.25–1.53 s
+- ≤ 2 s per fit on 2 threads: met by all six, medians of five runs 1.34–1.65 s
   ([docs/fit-data/timing.md](../docs/fit-data/timing.md), `RUNS=5 scripts/fit-timing.sh build/roadbrdf`). Each
   learned fit follows two paths (docs/fit.md, "Two paths with the phase asymmetry"), which roughly doubles its
   time.

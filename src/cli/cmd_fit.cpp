@@ -56,6 +56,7 @@ struct FitCliOptions {
   int starts = 3, threads = 2, knots = 0, holdout = 0, holdout_offset = 1;
   std::vector<double> scene_alphas{1.0, 2.29, 5.0, 10.0};
   bool quiet = false, markdown_row = false, single_scattering = false, phase_asymmetry = false;
+  std::string density_steps = "monotone";
 };
 
 void add_fit_options(CLI::App& app, FitCliOptions& opt) {
@@ -78,6 +79,10 @@ void add_fit_options(CLI::App& app, FitCliOptions& opt) {
                "Henyey-Greenstein phase function (default: isotropic, g = 0)");
   app.add_option("--knots", opt.knots, "tabulated: number of knots of the density, 6 to 40 (default: chosen among 6, 9, 13, 20)")
       ->check(CLI::Range(6, 40));
+  app.add_option("--density-steps", opt.density_steps,
+                 "tabulated: monotone (default: the density never rises with the slope) or free (the monotone fit "
+                 "refined with its steps free: it may rise again between knots, a shoulder of inclined faces)")
+      ->check(CLI::IsMember({"monotone", "free"}));
   app.add_option("--smoothness", opt.smoothness, "tabulated: weight of the smoothness penalty (default 1e-2)")
       ->check(finite_range(0.0, 1e6));
   app.add_option("--weight-s1", opt.weight_s1, "weight of ln(S1 fitted / S1 measured) in the objective (default 0)")
@@ -171,8 +176,9 @@ FitOptions fit_options_of(const FitCliOptions& opt) {
   } catch (const std::invalid_argument& e) {
     throw BadInput(fmt::format("--model: {}", e.what()));
   }
-  if (opt.model != "tabulated" && (opt.knots != 0 || opt.smoothness >= 0.0))
-    throw BadInput("--knots and --smoothness apply to --model tabulated only");
+  if (opt.model != "tabulated" && (opt.knots != 0 || opt.smoothness >= 0.0 || opt.density_steps != "monotone"))
+    throw BadInput("--knots, --smoothness and --density-steps apply to --model tabulated only");
+  fo.free_density_steps = opt.density_steps == "free";
   fo.slope_model = opt.model;
   fo.shadowing = *shadowing_from_name(opt.shadowing);
   fo.volume = *volume_lobe_from_name(opt.volume);

@@ -143,6 +143,7 @@ void write_fit_group(const h5::Group& root, const FitResult& fit) {
   g.set_attribute("volume_single_scattering", static_cast<std::int64_t>(o.single_scattering ? 1 : 0));
   g.set_attribute("volume_single_scattering_dropped",
                   static_cast<std::int64_t>(fit.single_scattering_dropped ? 1 : 0));
+  g.set_attribute("density_steps", std::string(o.free_density_steps ? "free" : "monotone"));
   g.set_attribute("volume_roughness_dropped", static_cast<std::int64_t>(fit.volume_roughness_dropped ? 1 : 0));
   g.set_attribute("volume_phase_asymmetry", static_cast<std::int64_t>(o.phase_asymmetry ? 1 : 0));
   g.set_attribute("volume_phase_asymmetry_dropped", static_cast<std::int64_t>(fit.phase_asymmetry_dropped ? 1 : 0));

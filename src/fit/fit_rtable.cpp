@@ -424,12 +424,27 @@ void drop_zero_roughness(const std::vector<MeasuredTable>& tables, Solution& s, 
   res.volume_roughness_dropped = true;
 }
 
+// A learned density with free steps: the monotone solution at the chosen K (the density sampled at its own knots
+// gives its steps), refined again with the steps free, so that it can rise again where the table asks for a
+// shoulder; it starts from the monotone optimum, so it never fits worse.
+void release_steps(const std::vector<MeasuredTable>& tables, const FitOptions& options, Solution& s, FitResult& res) {
+  const double lambda = options.smoothness >= 0.0 ? options.smoothness : kDefaultSmoothness;
+  auto free = std::make_unique<LearnedSlopes>(s.slopes->knots(), lambda, DensitySteps::free);
+  const std::size_t off = s.problem->slope_offset();
+  const auto monotone = s.slopes->make(s.refined.x->data() + off);
+  std::vector<double> x(s.refined.x->begin(), s.refined.x->begin() + static_cast<long>(off));
+  const std::vector<double> steps = free->coordinates_of_function([&](double r) { return monotone->slope_pdf(r, 0.0); });
+  x.insert(x.end(), steps.begin(), steps.end());
+  refine_again(new_problem(tables, options, *free), x, options, s, res);
+  s.slopes = std::move(free);  // after the problem that referred to the monotone model is gone
+}
+
 // The learned density. With the phase function's asymmetry fitted, the cost has a basin of isotropic (or weakly
 // asymmetric) scatterers and one of strongly forward ones, and which is lower can change between few and many
 // knots (forward at 6, isotropic at 20 for R1). Both are followed: the path of the fit without the asymmetry, whose
 // solution at its chosen K is then refined with g free, and a path from forward pre-scan points with g free
 // throughout; the smaller AICc is kept (its knot candidates are reported, the work of both counted).
-Solution fit_learned(const std::vector<MeasuredTable>& tables, const FitOptions& options, FitResult& res) {
+Solution fit_learned_monotone(const std::vector<MeasuredTable>& tables, const FitOptions& options, FitResult& res) {
   if (!(options.single_scattering && options.phase_asymmetry))
     return fit_learned_path(tables, options, StartGroup::all, res);
   FitOptions without_asymmetry = options;
@@ -443,6 +458,13 @@ Solution fit_learned(const std::vector<MeasuredTable>& tables, const FitOptions&
   res.model_evaluations += other.model_evaluations;
   res.starts.insert(res.starts.end(), other.starts.begin(), other.starts.end());
   return keep_forward ? std::move(forward) : std::move(isotropic);
+}
+
+// The learned density: monotone (docs/fit.md, "Learned densities"), then with its steps released when asked.
+Solution fit_learned(const std::vector<MeasuredTable>& tables, const FitOptions& options, FitResult& res) {
+  Solution s = fit_learned_monotone(tables, options, res);
+  if (options.free_density_steps) release_steps(tables, options, s, res);
+  return s;
 }
 
 // The reported parameters y = (n, [s], alpha_sc, alpha_v, [volume_roughness], [volume_single_scattering],
@@ -546,8 +568,8 @@ void set_parameters(const Solution& s, FitResult& res) {
     const std::size_t c = static_cast<std::size_t>(j);
     const double v = b == "lower" ? p.lower(c) : p.upper(c);
     if (name.rfind("w_", 0) == 0)
-      return fmt::format("{} bound {:.3g} of its step ln(w_{}/{})", b, std::exp(v), std::stoi(name.substr(2)) - 1,
-                         name);
+      return fmt::format("{} bound {:.3g} of its step ln(w_{}/{})", b, p.slopes->reported_bound(c - p.slope_offset(), v),
+                         std::stoi(name.substr(2)) - 1, name);
     if (name == "s") return fmt::format("{} bound {:.4g}", b, std::exp(v));
     if (name == "alpha_sc") return fmt::format("{} bound: f = {:.4g}", b, v);
     return fmt::format("{} bound {:.4g}", b, v);

@@ -50,6 +50,9 @@ struct FitOptions {
   // smoothness < 0 takes the default penalty weight.
   int knots = 0;
   std::vector<int> knot_candidates{6, 9, 13, 20};
+  // Learned density: after the monotone fit at the chosen K, release its steps (model/learned_slopes.h, free steps):
+  // it may then rise again between knots where the table asks for a shoulder.
+  bool free_density_steps = false;
   double smoothness = -1.0;
   // Extra residuals weight * ln(S1_model / S1_measured) and weight * ln(Q0_model / Q0_measured) per table.
   double weight_s1 = 0.0, weight_q0 = 0.0;

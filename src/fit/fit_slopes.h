@@ -73,6 +73,11 @@ class FitSlopeModel {
     std::vector<long> coordinate;
   };
   virtual Report reported(const double* x) const = 0;
+  // The bound x_bound of coordinate j in the units the report names it in (a learned density: its step).
+  virtual double reported_bound(std::size_t j, double x_bound) const {
+    (void)j;
+    return x_bound;
+  }
   // The slopes r_j of a tabulated density's samples (empty for a parametric family).
   virtual std::vector<double> knots() const { return {}; }
   // The pre-scan: per coordinate the values tried (their Cartesian product).

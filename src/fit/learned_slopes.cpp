@@ -32,16 +32,29 @@ namespace {
 // Bounds of x_j = ln a_j: a flat step (a = 1e-6) to a drop by e^-1e4; neither is a density a table asks for.
 constexpr double kLogDecrementMin = -13.815510557964274;  // ln 1e-6
 constexpr double kLogDecrementMax = 9.2103403719761836;   // ln 1e4
+// Bounds of free steps x_j = a_j: a rise by e^2 per log step (a shoulder, not a spike) to a drop by e^-50 (the
+// density is 0 there for every cell).
+constexpr double kFreeStepMin = -2.0;
+constexpr double kFreeStepMax = 50.0;
 }  // namespace
 
-LearnedSlopes::LearnedSlopes(std::vector<double> knots, double smoothness)
-    : knots_(std::move(knots)), smoothness_(smoothness) {
+LearnedSlopes::LearnedSlopes(std::vector<double> knots, double smoothness, DensitySteps steps)
+    : knots_(std::move(knots)), smoothness_(smoothness), steps_(steps) {
   if (knots_.size() < 6) throw std::invalid_argument("LearnedSlopes: at least 6 knots");
   log_step_ = std::log(knots_[2] / knots_[1]);
 }
 
-double LearnedSlopes::lower(std::size_t) const { return kLogDecrementMin; }
-double LearnedSlopes::upper(std::size_t) const { return kLogDecrementMax; }
+double LearnedSlopes::lower(std::size_t) const {
+  return steps_ == DensitySteps::free ? kFreeStepMin : kLogDecrementMin;
+}
+double LearnedSlopes::upper(std::size_t) const {
+  return steps_ == DensitySteps::free ? kFreeStepMax : kLogDecrementMax;
+}
+
+double LearnedSlopes::coordinate_of_step(double a) const {
+  if (steps_ == DensitySteps::free) return std::clamp(a, kFreeStepMin, kFreeStepMax);
+  return std::clamp(std::log(std::max(a, 1e-300)), kLogDecrementMin + 1.0, kLogDecrementMax - 1.0);
+}
 
 std::vector<double> LearnedSlopes::values(const double* x) const {
   const std::size_t k = knots_.size();
@@ -49,7 +62,7 @@ std::vector<double> LearnedSlopes::values(const double* x) const {
   double log_w = 0.0;
   w[0] = 1.0;
   for (std::size_t j = 1; j + 1 < k; ++j) {
-    log_w -= std::exp(x[j - 1]);
+    log_w -= step_of(x[j - 1]);
     w[j] = std::exp(log_w);
   }
   w[k - 1] = 0.0;
@@ -120,8 +133,7 @@ std::vector<double> LearnedSlopes::coordinates_of(const std::vector<double>& w) 
   std::vector<double> x;
   for (std::size_t j = 1; j + 1 < knots_.size(); ++j) {
     const double prev = std::max(w[j - 1], 1e-300), cur = std::max(w[j], 1e-300);
-    const double a = std::log(prev / cur);
-    x.push_back(std::clamp(std::log(std::max(a, 1e-300)), kLogDecrementMin + 1.0, kLogDecrementMax - 1.0));
+    x.push_back(coordinate_of_step(std::log(prev / cur)));
   }
   return x;
 }
@@ -129,7 +141,7 @@ std::vector<double> LearnedSlopes::coordinates_of(const std::vector<double>& w) 
 std::size_t LearnedSlopes::penalty_count() const { return knots_.size() - 3; }
 
 void LearnedSlopes::penalty(const double* x, double* residuals, double* jacobian) const {
-  // Intervals m = 2 .. K-2 ([r_{m-1}, r_m]) are log-spaced, b_m = a_m / Delta with a_m = exp(x_{m-1}); the plateau
+  // Intervals m = 2 .. K-2 ([r_{m-1}, r_m]) are log-spaced, b_m = a_m / Delta with a_m = step_of(x_{m-1}); the plateau
   // [0, r_1] counts as one more log step (b_1 = a_1 / Delta), so that a spike of flat facets below every slope the
   // table sees costs what a kink would.
   const std::size_t np = penalty_count(), m_size = size();
@@ -137,11 +149,11 @@ void LearnedSlopes::penalty(const double* x, double* residuals, double* jacobian
   if (jacobian) std::fill(jacobian, jacobian + np * m_size, 0.0);
   for (std::size_t p = 0; p < np; ++p) {
     const std::size_t m = p + 1;  // residual p: b_{m+1} - b_m, m + 1 <= K - 2
-    const double b0 = std::exp(x[m - 1]) / log_step_, b1 = std::exp(x[m]) / log_step_;
+    const double b0 = step_of(x[m - 1]) / log_step_, b1 = step_of(x[m]) / log_step_;
     residuals[p] = root * (b1 - b0);
     if (jacobian) {
-      jacobian[p * m_size + (m - 1)] = -root * b0;
-      jacobian[p * m_size + m] = root * b1;
+      jacobian[p * m_size + (m - 1)] = -root * (step_derivative(x[m - 1]) / log_step_);
+      jacobian[p * m_size + m] = root * (step_derivative(x[m]) / log_step_);
     }
   }
 }

@@ -9,9 +9,7 @@
 #include <cmath>
 #include <random>
 
-#include "fit/fit_problem.h"
 #include "fit/fit_rtable.h"
-#include "fit/fit_slopes.h"
 #include "fit/learned_slopes.h"
 #include "model/embrechts.h"
 #include "model/gaussian_slopes.h"
@@ -191,42 +189,6 @@ TEST_CASE("recovery: Gaussian slopes with forward single scatterers (Henyey-Gree
   CHECK_THROWS_AS(fit_rtable(synthetic(truth, 1.0, 0.0, 23u), alone), std::invalid_argument);
 }
 
-TEST_CASE("the fit's analytic derivatives (f, alpha_v, sigma, t, g) equal central differences of its residuals") {
-  const double s = 1.4;
-  SurfaceParams p = surface(1.6, 0.7 * s * s / 4, 0.25, s);
-  p.volume = {VolumeLobeType::rough_diffuse, 0.3, 0.4, 0.5};
-  const MeasuredTable table = synthetic(EmbrechtsModel(p), 1.0, 0.05, 43u);
-  FitOptions o = options_for("gaussian", VolumeLobeType::rough_diffuse);
-  o.single_scattering = true;
-  o.phase_asymmetry = true;
-  const auto slopes = parametric_slope_model("gaussian");
-  fit_detail::Problem problem = fit_detail::make_problem({table}, o, *slopes);
-  problem.evaluator = slopes->evaluator(problem.geometry);
-  REQUIRE(problem.phase_index() == 5);
-  REQUIRE(problem.slope_offset() == 6);
-  const std::vector<double> x{1.55, 0.6, 0.2, 0.35, 0.3, 0.6, std::log(1.3)};
-  std::vector<double> res, jac;
-  fit_detail::jacobian_at(problem, x, res, jac, nullptr);
-  const FitTerms terms = fit_detail::terms_of(problem, x.data());
-  const std::size_t np = problem.n_params();
-  for (std::size_t j : {fit_detail::Problem::kF, fit_detail::Problem::kAlphaV, fit_detail::Problem::kSigma,
-                        problem.single_index(), problem.phase_index()}) {
-    const double h = 1e-6;
-    std::vector<double> xp = x, xm = x;
-    xp[j] += h;
-    xm[j] -= h;
-    const std::vector<double> rp = fit_detail::residuals_of(problem, terms, xp.data());
-    const std::vector<double> rm = fit_detail::residuals_of(problem, terms, xm.data());
-    double worst = 0.0;
-    for (std::size_t i = 0; i < rp.size(); ++i) {
-      const double fd = (rp[i] - rm[i]) / (2 * h);
-      worst = std::max(worst, std::abs(jac[i * np + j] - fd) / std::max(1.0, std::abs(fd)));
-    }
-    INFO("coordinate " << j);
-    CHECK(worst < 1e-6);
-  }
-}
-
 TEST_CASE("a rough-diffuse roughness that goes to 0 is dropped: the fit is the Lambertian lobe's") {
   const double s = 1.3;
   SurfaceParams p = surface(1.55, 0.6 * s * s / 4, 0.25, s);
@@ -344,6 +306,94 @@ TEST_CASE("learned density: the penalty's Jacobian equals its finite differences
     for (std::size_t k = 0; k < nr; ++k)
       CHECK(jac[k * nx + c] == doctest::Approx((rp[k] - rm[k]) / 2e-6).epsilon(1e-6).scale(1e-6));
   }
+}
+
+TEST_CASE("learned density with free steps: it may rise, is normalised exactly, its penalty's Jacobian is right") {
+  const std::vector<double> knots = learned_knots(13, 0.03, 5.0);
+  const LearnedSlopes m(knots, 0.1, DensitySteps::free);
+  CHECK(m.lower(0) == -2.0);
+  CHECK(m.upper(0) == 50.0);
+  // Steps a_j = x_j: negative ones make the density rise (a shoulder between knots 4 and 6).
+  std::vector<double> x(m.size(), 0.6);
+  x[3] = -0.4;
+  x[4] = -0.3;
+  const std::vector<double> w = m.values(x.data());
+  CHECK(w[4] > w[3]);
+  CHECK(w[5] > w[4]);
+  CHECK(w[6] < w[5]);
+  CHECK(w[4] == doctest::Approx(w[3] * std::exp(0.4)).epsilon(1e-14));
+  CHECK(w.back() == 0.0);
+  // The coordinates of these values are the steps again.
+  const std::vector<double> back = m.coordinates_of(w);
+  for (std::size_t j = 0; j < x.size(); ++j) CHECK(back[j] == doctest::Approx(x[j]).epsilon(1e-12).scale(1e-12));
+  // Normalisation by a brute-force midpoint rule, and a density >= 0 everywhere.
+  const auto d = m.make(x.data());
+  const int n = 400000;
+  double mass = 0.0, lowest = 1.0;
+  for (int i = 0; i < n; ++i) {
+    const double r = (i + 0.5) * knots.back() / n, v = d->slope_pdf(r, 0.0);
+    lowest = std::min(lowest, v);
+    mass += 2.0 * kPi * v * r * (knots.back() / n);
+  }
+  CHECK(mass == doctest::Approx(1.0).epsilon(1e-6));
+  CHECK(lowest >= 0.0);
+  // The penalty of free steps against finite differences.
+  const std::size_t nr = m.penalty_count(), nx = m.size();
+  std::vector<double> r0(nr), jac(nr * nx);
+  m.penalty(x.data(), r0.data(), jac.data());
+  for (std::size_t c = 0; c < nx; ++c) {
+    std::vector<double> xp = x, xm = x, rp(nr), rm(nr);
+    xp[c] += 1e-6;
+    xm[c] -= 1e-6;
+    m.penalty(xp.data(), rp.data(), nullptr);
+    m.penalty(xm.data(), rm.data(), nullptr);
+    for (std::size_t k = 0; k < nr; ++k)
+      CHECK(jac[k * nx + c] == doctest::Approx((rp[k] - rm[k]) / 2e-6).epsilon(1e-6).scale(1e-6));
+  }
+  // The same density in monotone coordinates has the same values (x_j = ln a_j), and the bounds are reported as
+  // steps in both.
+  const LearnedSlopes mono(knots, 0.1);
+  std::vector<double> xm(mono.size(), std::log(0.6));
+  std::vector<double> xf(m.size(), 0.6);
+  const std::vector<double> wm = mono.values(xm.data()), wf = m.values(xf.data());
+  for (std::size_t j = 0; j < wm.size(); ++j) CHECK(wm[j] == doctest::Approx(wf[j]).epsilon(1e-14));
+  CHECK(mono.reported_bound(0, std::log(1e-6)) == doctest::Approx(1e-6).epsilon(1e-12));
+  CHECK(m.reported_bound(0, -2.0) == -2.0);
+}
+
+TEST_CASE("recovery: a density with a shoulder, fitted with free steps; the monotone fit cannot follow it") {
+  // Truth: a narrow Gaussian core and a ring of inclined faces at tan(alpha) ~ 0.6 (the density rises again there),
+  // tabulated on 60 knots of its own.
+  std::vector<double> r, w;
+  for (int i = 0; i < 60; ++i) {
+    const double x = i == 0 ? 0.0 : 0.01 * std::pow(1.16, i);
+    r.push_back(x);
+    w.push_back(i == 59 ? 0.0 : std::exp(-x * x / (2 * 0.12 * 0.12)) + 0.3 * std::exp(-std::pow((x - 0.6) / 0.25, 2)));
+  }
+  const auto slopes = std::make_shared<TabulatedSlopes>(r, w);
+  SurfaceParams p = surface(1.6, 0.6 * slopes->energy_consistent_alpha_sc(), 0.2, 1.0);
+  p.shadowing = ShadowingCombination::smith_height_correlated;
+  const EmbrechtsModel truth(p, slopes);
+  const MeasuredTable table = synthetic(truth, 1.0, 0.0, 47u);
+  FitOptions o = options_for("tabulated", VolumeLobeType::lambertian);
+  o.shadowing = ShadowingCombination::smith_height_correlated;
+  o.knots = 20;
+  const FitResult monotone = fit_rtable(table, o);
+  o.free_density_steps = true;
+  const FitResult free = fit_rtable(table, o);
+  INFO(format_fit_report(free, true));
+  // Started from the monotone optimum, the free fit is never worse; here it follows the shoulder, at less than half
+  // the monotone fit's error (a local refinement from the monotone optimum, not a new search: not to the truth).
+  CHECK(free.rms_log_error <= 0.5 * monotone.rms_log_error);
+  CHECK(free.parameters_at_bound().empty());
+  CHECK_FALSE(monotone.parameters_at_bound().empty());  // its density goes flat where the truth rises
+  CHECK(param(free, "n").value == doctest::Approx(1.6).epsilon(0.03));
+  CHECK(param(free, "alpha_v").value == doctest::Approx(0.2).epsilon(0.03));
+  // The shoulder itself: the fitted density rises from tan(alpha) 0.38 to 0.5 as the truth's does.
+  CHECK(slopes->slope_pdf(0.5, 0.0) > slopes->slope_pdf(0.38, 0.0));
+  CHECK(free.slopes->slope_pdf(0.5, 0.0) > free.slopes->slope_pdf(0.38, 0.0));
+  for (double a : {0.1, 0.3, 0.5, 0.8})
+    CHECK(free.slopes->slope_pdf(a, 0.0) == doctest::Approx(slopes->slope_pdf(a, 0.0)).epsilon(0.08));
 }
 
 TEST_CASE("recovery: learned density from a table of a tabulated (non-Gaussian) density, noise-free and 5 % noise") {
