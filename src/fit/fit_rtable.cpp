@@ -344,7 +344,8 @@ KnotCandidate knot_candidate(const Solution& s, int k, const FitOptions& options
 }
 
 // The learned density from the pre-scan's points of `group`: every candidate K in increasing order, each started
-// from the one before, the smallest AICc chosen (docs/fit.md, "Learned densities").
+// from the one before, the smallest AICc chosen (docs/fit.md, "Learned densities"); their rows are appended to
+// res.knot_candidates.
 Solution fit_learned_path(const std::vector<MeasuredTable>& tables, const FitOptions& options, StartGroup group,
                           FitResult& res) {
   std::vector<int> ks = options.knots > 0 ? std::vector<int>{options.knots} : options.knot_candidates;
@@ -354,6 +355,7 @@ Solution fit_learned_path(const std::vector<MeasuredTable>& tables, const FitOpt
   const auto probe = parametric_slope_model("gaussian");
   const std::pair<double, double> range = slope_range(fit_detail::make_problem(tables, options, *probe));
   std::vector<Solution> solutions;
+  const std::size_t first = res.knot_candidates.size();
   for (int k : ks) {
     const auto t0 = std::chrono::steady_clock::now();
     solutions.push_back(
@@ -363,13 +365,14 @@ Solution fit_learned_path(const std::vector<MeasuredTable>& tables, const FitOpt
   }
   std::size_t best = 0;
   for (std::size_t i = 1; i < solutions.size(); ++i)
-    if (res.knot_candidates[i].criterion < res.knot_candidates[best].criterion) best = i;
+    if (res.knot_candidates[first + i].criterion < res.knot_candidates[first + best].criterion) best = i;
   return std::move(solutions[best]);
 }
 
-double chosen_criterion(const FitResult& res) {
+// The smallest criterion of the knot candidates [from, to) of res.
+double chosen_criterion(const FitResult& res, std::size_t from, std::size_t to) {
   double c = std::numeric_limits<double>::infinity();
-  for (const KnotCandidate& k : res.knot_candidates) c = std::min(c, k.criterion);
+  for (std::size_t i = from; i < to; ++i) c = std::min(c, res.knot_candidates[i].criterion);
   return c;
 }
 
@@ -449,15 +452,22 @@ Solution fit_learned_monotone(const std::vector<MeasuredTable>& tables, const Fi
     return fit_learned_path(tables, options, StartGroup::all, res);
   FitOptions without_asymmetry = options;
   without_asymmetry.phase_asymmetry = false;
-  FitResult other = res;
+  // Both paths count into res (their solvers keep a pointer to its evaluation count for the covariance).
   Solution isotropic = fit_learned_path(tables, without_asymmetry, StartGroup::all, res);
   release_asymmetry(tables, options, isotropic, res);
-  Solution forward = fit_learned_path(tables, options, StartGroup::forward, other);
-  const bool keep_forward = chosen_criterion(other) < chosen_criterion(res);
-  if (keep_forward) std::swap(res, other);
-  res.model_evaluations += other.model_evaluations;
-  res.starts.insert(res.starts.end(), other.starts.begin(), other.starts.end());
-  return keep_forward ? std::move(forward) : std::move(isotropic);
+  const std::size_t split = res.knot_candidates.size();
+  const int isotropic_start = res.best_start;
+  Solution forward = fit_learned_path(tables, options, StartGroup::forward, res);
+  const std::size_t end = res.knot_candidates.size();
+  const bool keep_forward = chosen_criterion(res, split, end) < chosen_criterion(res, 0, split);
+  auto& rows = res.knot_candidates;
+  if (keep_forward) {
+    rows.erase(rows.begin(), rows.begin() + static_cast<long>(split));
+    return forward;
+  }
+  rows.erase(rows.begin() + static_cast<long>(split), rows.end());
+  res.best_start = isotropic_start;
+  return isotropic;
 }
 
 // The learned density: monotone (docs/fit.md, "Learned densities"), then with its steps released when asked.
