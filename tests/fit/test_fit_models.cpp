@@ -17,29 +17,12 @@
 #include "model/standard_grid.h"
 #include "model/student_t_slopes.h"
 #include "model/tabulated_slopes.h"
+#include "synthetic_table.h"
 
 using namespace rb;
 
 namespace {
 
-
-MeasuredTable synthetic(const EmbrechtsModel& model, double alpha_obs, double noise, unsigned seed) {
-  MeasuredTable t;
-  t.name = "synthetic";
-  t.tan_gamma.assign(kStandardTanGamma.begin(), kStandardTanGamma.end());
-  t.beta_deg.assign(kStandardBetaDeg.begin(), kStandardBetaDeg.end());
-  t.observation_angle_deg = alpha_obs;
-  t.r = model_r_on_grid(model, t.tan_gamma, t.beta_deg, alpha_obs);
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> z(0.0, 1.0);
-  for (std::size_t i = 0; i < t.n_tan(); ++i)
-    for (std::size_t j = 0; j < t.n_beta(); ++j) {
-      double& r = t.r[i * t.n_beta() + j];
-      const double e = z(rng);
-      r = standard_tabulated(i, j) ? r * std::exp(noise * e) : std::nan("");
-    }
-  return t;
-}
 
 const FitParameter& param(const FitResult& f, const std::string& name) {
   for (const auto& p : f.parameters)
@@ -99,6 +82,22 @@ std::shared_ptr<const TabulatedSlopes> heavy_tailed_density() {
   return std::make_shared<TabulatedSlopes>(r, w);
 }
 
+// The Jacobian of a learned density's penalty at x against central differences of its residuals.
+void check_penalty_jacobian(const LearnedSlopes& m, const std::vector<double>& x) {
+  const std::size_t nr = m.penalty_count(), nx = m.size();
+  std::vector<double> r0(nr), jac(nr * nx);
+  m.penalty(x.data(), r0.data(), jac.data());
+  for (std::size_t c = 0; c < nx; ++c) {
+    std::vector<double> xp = x, xm = x, rp(nr), rm(nr);
+    xp[c] += 1e-6;
+    xm[c] -= 1e-6;
+    m.penalty(xp.data(), rp.data(), nullptr);
+    m.penalty(xm.data(), rm.data(), nullptr);
+    for (std::size_t k = 0; k < nr; ++k)
+      CHECK(jac[k * nx + c] == doctest::Approx((rp[k] - rm[k]) / 2e-6).epsilon(1e-6).scale(1e-6));
+  }
+}
+
 // The noise-free tolerance: the fit's albedo rule (<= 5e-4 of r) and Ceres' stopping rule move the parameters by
 // well under 1 %.
 constexpr double kNoiseFreeTol = 1e-2;
@@ -114,7 +113,7 @@ TEST_CASE("recovery: Gaussian slopes with the rough-diffuse volume lobe, noise-f
                                   {"volume_roughness", 0.3}};
   for (double noise : {0.0, 0.05}) {
     CAPTURE(noise);
-    const FitResult f = fit_rtable(synthetic(truth, 1.0, noise, 7u), options_for("gaussian", VolumeLobeType::rough_diffuse));
+    const FitResult f = fit_rtable(rbtest::synthetic_table(truth, 1.0, noise, 7u), options_for("gaussian", VolumeLobeType::rough_diffuse));
     INFO(format_fit_report(f, true));
     check_parameters(f, truths, noise, kNoiseFreeTol);
     if (noise == 0.0) CHECK(f.rms_log_error < 2e-3);
@@ -132,7 +131,7 @@ TEST_CASE("recovery: Gaussian slopes with a share of single scattering in the vo
     CAPTURE(noise);
     FitOptions o = options_for("gaussian", VolumeLobeType::rough_diffuse);
     o.single_scattering = true;
-    const FitResult f = fit_rtable(synthetic(truth, 1.0, noise, 19u), o);
+    const FitResult f = fit_rtable(rbtest::synthetic_table(truth, 1.0, noise, 19u), o);
     INFO(format_fit_report(f, true));
     CHECK_FALSE(f.single_scattering_dropped);
     check_parameters(f, truths, noise, kNoiseFreeTol);
@@ -145,7 +144,7 @@ TEST_CASE("recovery: Gaussian slopes with a share of single scattering in the vo
 TEST_CASE("a share of single scattering that goes to 0 is dropped: the fit is the one without it") {
   const double s = 1.2;
   const EmbrechtsModel truth(surface(1.5, 0.6 * s * s / 4, 0.2, s));  // Lambertian: no single scattering in it
-  const MeasuredTable table = synthetic(truth, 1.0, 0.0, 29u);
+  const MeasuredTable table = rbtest::synthetic_table(truth, 1.0, 0.0, 29u);
   FitOptions with = options_for("gaussian", VolumeLobeType::lambertian);
   with.single_scattering = true;
   const FitResult a = fit_rtable(table, with);
@@ -176,7 +175,7 @@ TEST_CASE("recovery: Gaussian slopes with forward single scatterers (Henyey-Gree
     FitOptions o = options_for("gaussian", VolumeLobeType::rough_diffuse);
     o.single_scattering = true;
     o.phase_asymmetry = true;
-    const FitResult f = fit_rtable(synthetic(truth, 1.0, noise, 23u), o);
+    const FitResult f = fit_rtable(rbtest::synthetic_table(truth, 1.0, noise, 23u), o);
     INFO(format_fit_report(f, true));
     CHECK_FALSE(f.single_scattering_dropped);
     check_parameters(f, truths, noise, kNoiseFreeTol);
@@ -186,14 +185,14 @@ TEST_CASE("recovery: Gaussian slopes with forward single scatterers (Henyey-Gree
   // The asymmetry acts through the share only: asked for alone it is refused.
   FitOptions alone = options_for("gaussian", VolumeLobeType::lambertian);
   alone.phase_asymmetry = true;
-  CHECK_THROWS_AS(fit_rtable(synthetic(truth, 1.0, 0.0, 23u), alone), std::invalid_argument);
+  CHECK_THROWS_AS(fit_rtable(rbtest::synthetic_table(truth, 1.0, 0.0, 23u), alone), std::invalid_argument);
 }
 
 TEST_CASE("a rough-diffuse roughness that goes to 0 is dropped: the fit is the Lambertian lobe's") {
   const double s = 1.3;
   SurfaceParams p = surface(1.55, 0.6 * s * s / 4, 0.25, s);
   p.volume = {VolumeLobeType::lambertian, 0.0, 0.4};  // Lambertian base with a share: no roughness in it
-  const MeasuredTable table = synthetic(EmbrechtsModel(p), 1.0, 0.0, 37u);
+  const MeasuredTable table = rbtest::synthetic_table(EmbrechtsModel(p), 1.0, 0.0, 37u);
   FitOptions rough = options_for("gaussian", VolumeLobeType::rough_diffuse);
   rough.single_scattering = true;
   FitOptions lambert = options_for("gaussian", VolumeLobeType::lambertian);
@@ -224,7 +223,7 @@ TEST_CASE("recovery: Student-t slopes, noise-free and 5 % noise") {
   const std::vector<Truth> truths{{"n", 1.7}, {"s", s}, {"alpha_sc", *p.alpha_sc}, {"alpha_v", 0.15}, {"nu", nu}};
   for (double noise : {0.0, 0.05}) {
     CAPTURE(noise);
-    const FitResult f = fit_rtable(synthetic(truth, 1.0, noise, 11u), options_for("student_t", VolumeLobeType::lambertian));
+    const FitResult f = fit_rtable(rbtest::synthetic_table(truth, 1.0, noise, 11u), options_for("student_t", VolumeLobeType::lambertian));
     INFO(format_fit_report(f, true));
     check_parameters(f, truths, noise, kNoiseFreeTol);
   }
@@ -246,7 +245,7 @@ TEST_CASE("recovery: two Gaussian textures with the rough-diffuse lobe, noise-fr
   for (double noise : {0.0, 0.05}) {
     CAPTURE(noise);
     const FitResult f =
-        fit_rtable(synthetic(truth, 1.0, noise, 13u), options_for("two_gaussians", VolumeLobeType::rough_diffuse));
+        fit_rtable(rbtest::synthetic_table(truth, 1.0, noise, 13u), options_for("two_gaussians", VolumeLobeType::rough_diffuse));
     INFO(format_fit_report(f, true));
     check_parameters(f, truths, noise, kNoiseFreeTol);
   }
@@ -294,18 +293,7 @@ TEST_CASE("learned density: the penalty's Jacobian equals its finite differences
   const LearnedSlopes m(learned_knots(9, 0.05, 3.0), 0.3);
   std::vector<double> x(m.size());
   for (std::size_t j = 0; j < x.size(); ++j) x[j] = std::sin(1.0 + static_cast<double>(j));
-  const std::size_t nr = m.penalty_count(), nx = m.size();
-  std::vector<double> r0(nr), jac(nr * nx);
-  m.penalty(x.data(), r0.data(), jac.data());
-  for (std::size_t c = 0; c < nx; ++c) {
-    std::vector<double> xp = x, xm = x, rp(nr), rm(nr);
-    xp[c] += 1e-6;
-    xm[c] -= 1e-6;
-    m.penalty(xp.data(), rp.data(), nullptr);
-    m.penalty(xm.data(), rm.data(), nullptr);
-    for (std::size_t k = 0; k < nr; ++k)
-      CHECK(jac[k * nx + c] == doctest::Approx((rp[k] - rm[k]) / 2e-6).epsilon(1e-6).scale(1e-6));
-  }
+  check_penalty_jacobian(m, x);
 }
 
 TEST_CASE("learned density with free steps: it may rise, is normalised exactly, its penalty's Jacobian is right") {
@@ -338,18 +326,7 @@ TEST_CASE("learned density with free steps: it may rise, is normalised exactly, 
   CHECK(mass == doctest::Approx(1.0).epsilon(1e-6));
   CHECK(lowest >= 0.0);
   // The penalty of free steps against finite differences.
-  const std::size_t nr = m.penalty_count(), nx = m.size();
-  std::vector<double> r0(nr), jac(nr * nx);
-  m.penalty(x.data(), r0.data(), jac.data());
-  for (std::size_t c = 0; c < nx; ++c) {
-    std::vector<double> xp = x, xm = x, rp(nr), rm(nr);
-    xp[c] += 1e-6;
-    xm[c] -= 1e-6;
-    m.penalty(xp.data(), rp.data(), nullptr);
-    m.penalty(xm.data(), rm.data(), nullptr);
-    for (std::size_t k = 0; k < nr; ++k)
-      CHECK(jac[k * nx + c] == doctest::Approx((rp[k] - rm[k]) / 2e-6).epsilon(1e-6).scale(1e-6));
-  }
+  check_penalty_jacobian(m, x);
   // The same density in monotone coordinates has the same values (x_j = ln a_j), and the bounds are reported as
   // steps in both.
   const LearnedSlopes mono(knots, 0.1);
@@ -374,7 +351,7 @@ TEST_CASE("recovery: a density with a shoulder, fitted with free steps; the mono
   SurfaceParams p = surface(1.6, 0.6 * slopes->energy_consistent_alpha_sc(), 0.2, 1.0);
   p.shadowing = ShadowingCombination::smith_height_correlated;
   const EmbrechtsModel truth(p, slopes);
-  const MeasuredTable table = synthetic(truth, 1.0, 0.0, 47u);
+  const MeasuredTable table = rbtest::synthetic_table(truth, 1.0, 0.0, 47u);
   FitOptions o = options_for("tabulated", VolumeLobeType::lambertian);
   o.shadowing = ShadowingCombination::smith_height_correlated;
   o.knots = 20;
@@ -409,7 +386,7 @@ TEST_CASE("recovery: learned density from a table of a tabulated (non-Gaussian) 
     // 20 knots (log steps of 1.4 in slope): with 13 (steps of 1.9) the Hermite cubics in W miss this density's
     // fall by up to ~20 % between knots, 4.5 % rms over the table.
     o.knots = 20;
-    const FitResult f = fit_rtable(synthetic(truth, 1.0, noise, 17u), o);
+    const FitResult f = fit_rtable(rbtest::synthetic_table(truth, 1.0, noise, 17u), o);
     INFO(format_fit_report(f, true));
     REQUIRE(f.covariance_ok);
     // 20 knots follow the density to ~1 % over the slopes the table sees: the table to ~1.5 % rms.
@@ -450,7 +427,7 @@ void check_learned_recovery(const VolumeLobe& volume, bool phase, unsigned seed,
     o.phase_asymmetry = phase;
     o.shadowing = ShadowingCombination::smith_height_correlated;
     o.knots = 20;
-    const FitResult f = fit_rtable(synthetic(truth, 1.0, noise, seed), o);
+    const FitResult f = fit_rtable(rbtest::synthetic_table(truth, 1.0, noise, seed), o);
     INFO(format_fit_report(f, true));
     REQUIRE(f.covariance_ok);
     CHECK_FALSE(f.single_scattering_dropped);
@@ -491,7 +468,7 @@ TEST_CASE("multi-angle fit: one parameter set from tables at 1, 2.29 and 5 deg, 
     CAPTURE(noise);
     std::vector<MeasuredTable> tables;
     unsigned seed = 23u;
-    for (double a : {1.0, 2.29, 5.0}) tables.push_back(synthetic(truth, a, noise, seed++));
+    for (double a : {1.0, 2.29, 5.0}) tables.push_back(rbtest::synthetic_table(truth, a, noise, seed++));
     const FitResult f = fit_rtables(tables, options_for("gaussian", VolumeLobeType::rough_diffuse));
     INFO(format_fit_report(f, true));
     REQUIRE(f.tables.size() == 3);
@@ -508,7 +485,7 @@ TEST_CASE("multi-angle fit: one parameter set from tables at 1, 2.29 and 5 deg, 
 TEST_CASE("held-out cells are not fitted: changing them leaves the fit unchanged, their error is reported") {
   const double s = 1.6;
   const EmbrechtsModel truth(surface(1.55, 0.7 * s * s / 4, 0.25, s));
-  const MeasuredTable t = synthetic(truth, 1.0, 0.05, 31u);
+  const MeasuredTable t = rbtest::synthetic_table(truth, 1.0, 0.05, 31u);
   FitOptions o = options_for("gaussian", VolumeLobeType::lambertian);
   o.holdout = 5;
   o.holdout_offset = 2;
@@ -531,7 +508,7 @@ TEST_CASE("held-out cells are not fitted: changing them leaves the fit unchanged
 TEST_CASE("objective options: a tight prior on n holds n at its mean; the S1 weight brings S1 to the table's") {
   const double s = 1.6;
   const EmbrechtsModel truth(surface(1.55, 0.7 * s * s / 4, 0.25, s));
-  const MeasuredTable t = synthetic(truth, 1.0, 0.0, 1u);
+  const MeasuredTable t = rbtest::synthetic_table(truth, 1.0, 0.0, 1u);
   FitOptions o = options_for("gaussian", VolumeLobeType::lambertian);
   o.index_prior_mean = 1.9;
   o.index_prior_sigma = 1e-3;
@@ -543,7 +520,7 @@ TEST_CASE("objective options: a tight prior on n holds n at its mean; the S1 wei
       std::vector<double>{0.3, 0.7},
       std::vector<std::shared_ptr<const SlopeDistribution>>{std::make_shared<GaussianSlopes>(0.6),
                                                             std::make_shared<GaussianSlopes>(2.2)});
-  const MeasuredTable m = synthetic(EmbrechtsModel(surface(1.5, 0.8 * mix->energy_consistent_alpha_sc(), 0.15, 1.0), mix),
+  const MeasuredTable m = rbtest::synthetic_table(EmbrechtsModel(surface(1.5, 0.8 * mix->energy_consistent_alpha_sc(), 0.15, 1.0), mix),
                                     1.0, 0.0, 1u);
   FitOptions plain = options_for("gaussian", VolumeLobeType::lambertian);
   FitOptions weighted = plain;
@@ -561,7 +538,7 @@ TEST_CASE("objective options: a tight prior on n holds n at its mean; the S1 wei
 TEST_CASE("road-luminance hook: called once per table with the fitted and the measured table, printed per table") {
   const double s = 1.6;
   const EmbrechtsModel truth(surface(1.55, 0.7 * s * s / 4, 0.25, s));
-  std::vector<MeasuredTable> tables{synthetic(truth, 1.0, 0.0, 3u), synthetic(truth, 5.0, 0.0, 4u)};
+  std::vector<MeasuredTable> tables{rbtest::synthetic_table(truth, 1.0, 0.0, 3u), rbtest::synthetic_table(truth, 5.0, 0.0, 4u)};
   tables[1].name = "at 5 deg";
   FitResult f = fit_rtables(tables, options_for("gaussian", VolumeLobeType::lambertian));
   int calls = 0;

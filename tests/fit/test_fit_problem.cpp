@@ -5,38 +5,14 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
-#include <random>
 
 #include "fit/fit_problem.h"
 #include "fit/fit_rtable.h"
 #include "fit/fit_slopes.h"
 #include "model/embrechts.h"
-#include "model/standard_grid.h"
+#include "synthetic_table.h"
 
 using namespace rb;
-
-namespace {
-
-// The model's table on the standard grid and staircase, with log-normal noise from a fixed seed.
-MeasuredTable synthetic(const EmbrechtsModel& model, double noise, unsigned seed) {
-  MeasuredTable t;
-  t.name = "synthetic";
-  t.tan_gamma.assign(kStandardTanGamma.begin(), kStandardTanGamma.end());
-  t.beta_deg.assign(kStandardBetaDeg.begin(), kStandardBetaDeg.end());
-  t.observation_angle_deg = 1.0;
-  t.r = model_r_on_grid(model, t.tan_gamma, t.beta_deg, 1.0);
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> z(0.0, 1.0);
-  for (std::size_t i = 0; i < t.n_tan(); ++i)
-    for (std::size_t j = 0; j < t.n_beta(); ++j) {
-      double& r = t.r[i * t.n_beta() + j];
-      const double e = z(rng);
-      r = standard_tabulated(i, j) ? r * std::exp(noise * e) : std::nan("");
-    }
-  return t;
-}
-
-}  // namespace
 
 DOCTEST_TEST_CASE("the fit's analytic derivatives (f, alpha_v, sigma, t, g) equal central differences of its residuals") {
   const double s = 1.4;
@@ -47,7 +23,7 @@ DOCTEST_TEST_CASE("the fit's analytic derivatives (f, alpha_v, sigma, t, g) equa
   p.alpha_v = 0.25;
   p.alpha_s = 0.0;
   p.volume = {VolumeLobeType::rough_diffuse, 0.3, 0.4, 0.5};
-  const MeasuredTable table = synthetic(EmbrechtsModel(p), 0.05, 43u);
+  const MeasuredTable table = rbtest::synthetic_table(EmbrechtsModel(p), 1.0, 0.05, 43u);
   FitOptions o;
   o.slope_model = "gaussian";
   o.volume = VolumeLobeType::rough_diffuse;

@@ -11,28 +11,11 @@
 #include "model/standard_grid.h"
 #include "model/embrechts.h"
 #include "model/mixture_slopes.h"
+#include "synthetic_table.h"
 
 using namespace rb;
 
 namespace {
-
-MeasuredTable synthetic_table(const SurfaceParams& p, double noise, unsigned seed) {
-  MeasuredTable t;
-  t.name = "synthetic";
-  t.tan_gamma.assign(kStandardTanGamma.begin(), kStandardTanGamma.end());
-  t.beta_deg.assign(kStandardBetaDeg.begin(), kStandardBetaDeg.end());
-  t.observation_angle_deg = 1.0;
-  t.r = model_r_on_grid(EmbrechtsModel(p), t.tan_gamma, t.beta_deg, 1.0);
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> z(0.0, 1.0);
-  for (std::size_t i = 0; i < t.n_tan(); ++i)
-    for (std::size_t j = 0; j < t.n_beta(); ++j) {
-      double& r = t.r[i * t.n_beta() + j];
-      const double e = z(rng);  // drawn for every cell, so the noise of a cell does not depend on the staircase
-      r = standard_tabulated(i, j) ? r * std::exp(noise * e) : std::nan("");
-    }
-  return t;
-}
 
 const FitParameter& param(const FitResult& f, const char* name) {
   for (const auto& p : f.parameters)
@@ -43,7 +26,7 @@ const FitParameter& param(const FitResult& f, const char* name) {
 
 void check_recovery(const SurfaceParams& truth, FitResidual residual) {
   const double noise = 0.02;
-  const MeasuredTable t = synthetic_table(truth, noise, 20261213u);
+  const MeasuredTable t = rbtest::synthetic_table(EmbrechtsModel(truth), 1.0, noise, 20261213u);
   FitOptions o;
   o.residual = residual;
   o.threads = 2;
@@ -103,7 +86,7 @@ TEST_CASE("noise-free synthetic table: the fit reproduces the table") {
   p.s = 2.5;
   p.alpha_sc = 0.5 * 0.25 * p.s * p.s;
   p.alpha_v = 0.2;
-  const MeasuredTable t = synthetic_table(p, 0.0, 1u);
+  const MeasuredTable t = rbtest::synthetic_table(EmbrechtsModel(p), 1.0, 0.0, 1u);
   const FitResult f = fit_rtable(t);
   INFO(format_fit_report(f));
   // Only the fit's coarse albedo quadrature (<= 5e-4 of r) separates the fitted from the generating model.
@@ -118,7 +101,7 @@ TEST_CASE("fit is deterministic and independent of the thread count") {
   p.s = 2.0;
   p.alpha_sc = 0.4;
   p.alpha_v = 0.2;
-  const MeasuredTable t = synthetic_table(p, 0.02, 7u);
+  const MeasuredTable t = rbtest::synthetic_table(EmbrechtsModel(p), 1.0, 0.02, 7u);
   FitOptions a, b;
   a.threads = 1;
   b.threads = 2;
