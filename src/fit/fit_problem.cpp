@@ -461,12 +461,17 @@ void jacobian_at(const Problem& p, const std::vector<double>& x, std::vector<dou
   assemble(p, x.data(), r, &dr, residuals.data(), jacobian.data());
 }
 
+BoundSide bound_side(const Problem& p, const double* x, std::size_t j) {
+  const double tol = 1e-6 * (p.upper(j) - p.lower(j));
+  if (x[j] - p.lower(j) < tol) return BoundSide::lower;
+  if (p.upper(j) - x[j] < tol) return BoundSide::upper;
+  return BoundSide::none;
+}
+
 std::vector<int> coordinates_at_bound(const Problem& p, const std::vector<double>& x) {
   std::vector<int> held;
-  for (std::size_t j = 0; j < p.n_params(); ++j) {
-    const double tol = 1e-6 * (p.upper(j) - p.lower(j));
-    if (x[j] - p.lower(j) < tol || p.upper(j) - x[j] < tol) held.push_back(static_cast<int>(j));
-  }
+  for (std::size_t j = 0; j < p.n_params(); ++j)
+    if (bound_side(p, x.data(), j) != BoundSide::none) held.push_back(static_cast<int>(j));
   return held;
 }
 

@@ -87,4 +87,8 @@ void jacobian_at(const Problem& p, const std::vector<double>& x, std::vector<dou
 // The coordinates on their bounds (within 1e-6 of the range).
 std::vector<int> coordinates_at_bound(const Problem& p, const std::vector<double>& x);
 
+// Which bound coordinate j of x sits on: within 1e-6 of its range of the lower (checked first) or the upper one.
+enum class BoundSide { none, lower, upper };
+BoundSide bound_side(const Problem& p, const double* x, std::size_t j);
+
 }  // namespace rb::fit_detail

@@ -343,6 +343,14 @@ KnotCandidate knot_candidate(const Solution& s, int k, const FitOptions& options
   return kc;
 }
 
+// The index of the smallest criterion among rows [from, to) (the first of equal ones), or `to` for none.
+std::size_t best_knot_candidate(const std::vector<KnotCandidate>& rows, std::size_t from, std::size_t to) {
+  std::size_t best = to;
+  for (std::size_t i = from; i < to; ++i)
+    if (best == to || rows[i].criterion < rows[best].criterion) best = i;
+  return best;
+}
+
 // The learned density from the pre-scan's points of `group`: every candidate K in increasing order, each started
 // from the one before, the smallest AICc chosen (docs/fit.md, "Learned densities"); their rows are appended to
 // res.knot_candidates.
@@ -363,25 +371,14 @@ Solution fit_learned_path(const std::vector<MeasuredTable>& tables, const FitOpt
     res.knot_candidates.push_back(knot_candidate(solutions.back(), k, options));
     res.knot_candidates.back().seconds = seconds_since(t0);
   }
-  std::size_t best = 0;
-  for (std::size_t i = 1; i < solutions.size(); ++i)
-    if (res.knot_candidates[first + i].criterion < res.knot_candidates[first + best].criterion) best = i;
-  return std::move(solutions[best]);
-}
-
-// The smallest criterion of the knot candidates [from, to) of res.
-double chosen_criterion(const FitResult& res, std::size_t from, std::size_t to) {
-  double c = std::numeric_limits<double>::infinity();
-  for (std::size_t i = from; i < to; ++i) c = std::min(c, res.knot_candidates[i].criterion);
-  return c;
+  return std::move(solutions[best_knot_candidate(res.knot_candidates, first, res.knot_candidates.size()) - first]);
 }
 
 // The chosen knot candidate of res (the smallest criterion), or null without one.
 KnotCandidate* chosen_knot_candidate(FitResult& res) {
-  KnotCandidate* chosen = nullptr;
-  for (KnotCandidate& k : res.knot_candidates)
-    if (!chosen || k.criterion < chosen->criterion) chosen = &k;
-  return chosen;
+  auto& rows = res.knot_candidates;
+  const std::size_t best = best_knot_candidate(rows, 0, rows.size());
+  return best < rows.size() ? &rows[best] : nullptr;
 }
 
 // s refined again from x on `problem` (one start), its complexity, and the chosen knot candidate's figures with it.
@@ -416,8 +413,7 @@ void release_asymmetry(const std::vector<MeasuredTable>& tables, const FitOption
 void drop_zero_roughness(const std::vector<MeasuredTable>& tables, Solution& s, FitResult& res) {
   const Problem& p = *s.problem;
   if (!p.rough_diffuse) return;
-  const double sigma = (*s.refined.x)[Problem::kSigma];
-  if (sigma - p.lower(Problem::kSigma) >= 1e-6 * (p.upper(Problem::kSigma) - p.lower(Problem::kSigma))) return;
+  if (fit_detail::bound_side(p, s.refined.x->data(), Problem::kSigma) != fit_detail::BoundSide::lower) return;
   FitOptions reduced = p.options;
   reduced.volume = VolumeLobeType::lambertian;
   std::vector<double> x = *s.refined.x;
@@ -459,8 +455,9 @@ Solution fit_learned_monotone(const std::vector<MeasuredTable>& tables, const Fi
   const int isotropic_start = res.best_start;
   Solution forward = fit_learned_path(tables, options, StartGroup::forward, res);
   const std::size_t end = res.knot_candidates.size();
-  const bool keep_forward = chosen_criterion(res, split, end) < chosen_criterion(res, 0, split);
   auto& rows = res.knot_candidates;
+  const bool keep_forward =
+      rows[best_knot_candidate(rows, split, end)].criterion < rows[best_knot_candidate(rows, 0, split)].criterion;
   if (keep_forward) {
     rows.erase(rows.begin(), rows.begin() + static_cast<long>(split));
     return forward;
@@ -565,10 +562,11 @@ void set_parameters(const Solution& s, FitResult& res) {
   res.covariance_names = y.names;
   auto bound_of = [&](long j) -> std::string {
     if (j < 0) return "";
-    const std::size_t c = static_cast<std::size_t>(j);
-    const double tol = 1e-6 * (p.upper(c) - p.lower(c));
-    if (x[c] - p.lower(c) < tol) return "lower";
-    if (p.upper(c) - x[c] < tol) return "upper";
+    switch (fit_detail::bound_side(p, x.data(), static_cast<std::size_t>(j))) {
+      case fit_detail::BoundSide::lower: return "lower";
+      case fit_detail::BoundSide::upper: return "upper";
+      case fit_detail::BoundSide::none: break;
+    }
     return "";
   };
   // Which bound, in the reported parameter's terms: its value there, or for a learned density's sample the step
