@@ -172,9 +172,14 @@ and its scatterers' Henyey-Greenstein phase function, the recipe above):
 - No parameter at a bound: met by R1, R2, R3 and C1. With a monotone density (`--density-steps monotone`) the step
   of w_8 in R1 (slopes 0.19–0.27) and of w_7 in C1 and C2 (slopes 0.13–0.19) sit on the monotonicity bound: these
   tables ask for a shoulder (a density that rises again), and a monotone density goes flat there. The recipe
-  releases the steps at the chosen K, so the density can follow it; the rms changes by less than 0.1 point. In R4 the rough amplitude sits at the energy
-  limit α_sc = α_sc_ref (f = 1): the table asks for more rough reflection than energy conservation lets the density
-  give. In C2 the asymmetry g sits on its upper bound 0.95.
+  releases the steps at the chosen K, so the density can follow it; the rms changes by less than 0.1 point. In R4 the rough amplitude sits at its
+  limit α_sc = α_sc_ref (f = 1: every facet reflects as a dielectric facet, none is dark). 89 % of R4's facets
+  are flatter (slope < 0.023) than any cell sees; they cut the volume term towards grazing incidence through ρ_surf
+  and lower the masking of the rough facets, and the rough facets the cells see are then 11 % of the surface, whose
+  reflection needs f = 1. Without them the same scene misses by 62.9 % rms
+  ([docs/fit-data/flat-facets.md](../docs/fit-data/flat-facets.md), `scripts/fit_flat_facets.py`): the table asks
+  for more surface reflection than a surface wholly of plane dielectric facets with n in [1.3, 2.0] gives. In C2
+  the asymmetry g sits on its upper bound 0.95.
 - α_sc is poorly determined in every learned fit (σ about as large as the value): α_sc = f·(π/4)·w(0) and w(0),
   the density of slopes below r_1 ≈ 0.02, is seen by no cell of a table; f (the energy fraction) is determined to
   3–10 %.
