@@ -31,7 +31,7 @@ std::vector<unsigned char> standard_tabulated_mask() {
   return mask;
 }
 
-RTable compute_rtable(const EmbrechtsModel& model, const RhoSurfTable& rho_surf, double observation_angle_deg) {
+RTable rtable_cells(const EmbrechtsModel& model, const RhoSurfTable& rho_surf, double observation_angle_deg) {
   RTable t;
   t.observation_angle_deg = observation_angle_deg;
   const double alpha_obs = deg_to_rad(observation_angle_deg);
@@ -48,6 +48,12 @@ RTable compute_rtable(const EmbrechtsModel& model, const RhoSurfTable& rho_surf,
       t.r[k] = c.total();
     }
   }
+  return t;
+}
+
+RTable compute_rtable(const EmbrechtsModel& model, const RhoSurfTable& rho_surf, double observation_angle_deg) {
+  RTable t = rtable_cells(model, rho_surf, observation_angle_deg);
+  const double alpha_obs = deg_to_rad(observation_angle_deg);
   // Published-table figures: only the staircase counts.
   std::vector<double> masked(t.r);
   for (size_t i = 0; i < kStandardTanCount; ++i)

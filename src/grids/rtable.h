@@ -34,7 +34,10 @@ struct RCell {
 RCell rtable_cell(const EmbrechtsModel& model, const RhoSurfTable& rho_surf, double alpha_obs, double tan_gamma,
                   double beta);
 
-// The whole table at one observation angle (degrees).
+// The cells of the table at one observation angle (degrees), r and its terms, without the road integrals.
+RTable rtable_cells(const EmbrechtsModel& model, const RhoSurfTable& rho_surf, double observation_angle_deg);
+
+// The whole table at one observation angle (degrees): its cells and their road integrals.
 RTable compute_rtable(const EmbrechtsModel& model, const RhoSurfTable& rho_surf, double observation_angle_deg);
 
 // Standard tabulation mask, row-major 29 x 20 (1 = tabulated).

@@ -151,25 +151,6 @@ AdaptiveEstimate second_order_q(const EmbrechtsModel& model, Vec3 w_i, Vec3 w_o,
 
 namespace {
 
-// The first-order cells exactly as compute_rtable makes them (its road integrals are redone at the end).
-RTable first_order_cells(const EmbrechtsModel& model, const RhoSurfTable& rho_surf, double observation_angle_deg) {
-  const double alpha_obs = deg_to_rad(observation_angle_deg);
-  RTable t;
-  t.observation_angle_deg = observation_angle_deg;
-  t.r.resize(kStandardTanCount * kStandardBetaCount);
-  t.rough.resize(t.r.size());
-  t.volume.resize(t.r.size());
-  for (size_t i = 0; i < kStandardTanCount; ++i)
-    for (size_t j = 0; j < kStandardBetaCount; ++j) {
-      const RCell c = rtable_cell(model, rho_surf, alpha_obs, kStandardTanGamma[i], deg_to_rad(kStandardBetaDeg[j]));
-      const size_t k = i * kStandardBetaCount + j;
-      t.rough[k] = c.rough;
-      t.volume[k] = c.volume;
-      t.r[k] = c.total();
-    }
-  return t;
-}
-
 // The order-2 estimate of every cell, to max(absolute, relative * first) in r units, into `so`.
 void estimate_rtable_cells(const EmbrechtsModel& model, double observation_angle_deg,
                            const SecondOrderSettings& settings, const std::vector<double>& first, int threads,
@@ -303,7 +284,7 @@ RTable compute_rtable_second_order(const EmbrechtsModel& model, const RhoSurfTab
                                    double observation_angle_deg, const SecondOrderSettings& settings,
                                    const SecondOrderAlbedoCurve& rho_correction, int threads,
                                    const SecondOrderCheckpoint& checkpoint) {
-  RTable t = first_order_cells(model, rho_surf, observation_angle_deg);
+  RTable t = rtable_cells(model, rho_surf, observation_angle_deg);  // the road integrals are redone at the end
   const std::vector<double> first = t.r;  // the first-order table: the reference of the relative target
   SecondOrderTerms& so = t.second_order;
   estimate_rtable_cells(model, observation_angle_deg, settings, first, threads, checkpoint, so);

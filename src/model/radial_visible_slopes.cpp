@@ -6,34 +6,15 @@
 #include "model/geometry.h"
 #include "model/polynomial_rules.h"
 #include "model/smith_lambda_table.h"
+#include "model/solve_increasing.h"
 
 namespace rb {
 
 namespace {
 
-// Safeguarded Newton iteration for an increasing f with f(lo) <= 0 <= f(hi); f(x, d) returns f and sets f'.
-template <class F>
-double solve_increasing(F&& f, double lo, double hi, double x) {
-  x = std::clamp(x, lo, hi);
-  for (int it = 0; it < 100; ++it) {
-    double d = 0.0;
-    const double g = f(x, d);
-    if (g == 0.0) return x;
-    (g < 0.0 ? lo : hi) = x;
-    const double x_new = x - g / d;
-    if (!(x_new > lo && x_new < hi)) {
-      x = 0.5 * (lo + hi);
-      if (hi - lo <= 4e-16 * std::max(1.0, std::fabs(x))) return x;
-      continue;
-    }
-    const double step = std::fabs(x_new - x);
-    x = x_new;
-    // The slope d is exact or accurate to 1e-10 (the marginal's table): after a step below 1e-10 the error left is
-    // below ~1e-20, far under the tables' own 1e-13.
-    if (step <= 1e-10 * std::max(1.0, std::fabs(x))) return x;
-  }
-  return x;
-}
+// The step test of solve_increasing: the slope d is exact or accurate to 1e-10 (the marginal's table), so after a
+// step below 1e-10 the error left is below ~1e-20, far under the tables' own 1e-13.
+constexpr double kNewtonStep = 1e-10, kNewtonFloor = 1.0;
 
 // Cubic Hermite on [0, 1] with values f0, f1 and slopes d0, d1 (per unit of the local variable), and its slope.
 double hermite(double f0, double f1, double d0, double d1, double t) {
@@ -326,7 +307,7 @@ double RadialVisibleSlopes::sample_q(double c, double sin_theta, double u, doubl
     d = (c - sin_theta * x) * std::max(marginal_(std::fabs(x)), 0.0);
     return unnormalised_q_law(c, sin_theta, x) - target;
   };
-  return solve_increasing(f, -r_max_, top, std::isnan(guess) ? 0.5 * (top - r_max_) : guess);
+  return solve_increasing(f, -r_max_, top, std::isnan(guess) ? 0.5 * (top - r_max_) : guess, kNewtonStep, kNewtonFloor);
 }
 
 double RadialVisibleSlopes::sample_v(double q, double u) const {
@@ -349,7 +330,7 @@ double RadialVisibleSlopes::sample_v(double q, double u) const {
   };
   const double n0 = node(k), n1 = node(k + 1);
   const double t0 = n1 > n0 ? (u - n0) / (n1 - n0) : 0.5;
-  return (k + solve_increasing(g, 0.0, 1.0, t0)) * h;
+  return (k + solve_increasing(g, 0.0, 1.0, t0, kNewtonStep, kNewtonFloor)) * h;
 }
 
 Slope RadialVisibleSlopes::sample(Vec3 w, double u1, double u2) const {

@@ -6,6 +6,7 @@
 
 #include "model/geometry.h"
 #include "model/polynomial_rules.h"
+#include "model/solve_increasing.h"
 
 namespace rb {
 
@@ -32,30 +33,9 @@ namespace {
 
 constexpr double kHalfPi = 0.5 * kPi;
 
-// Safeguarded Newton iteration for an increasing f with f(lo) < 0 < f(hi); f(x, d) returns f and sets f'. A step
-// that leaves the bracket is replaced by bisection; at most 100 iterations.
-template <class F>
-double solve_increasing(F&& f, double lo, double hi, double x) {
-  x = std::clamp(x, lo, hi);
-  for (int it = 0; it < 100; ++it) {
-    double d = 0.0;
-    const double g = f(x, d);
-    if (g == 0.0) return x;
-    (g < 0.0 ? lo : hi) = x;
-    const double x_new = x - g / d;
-    if (!(x_new > lo && x_new < hi)) {  // also catches d = 0 or an infinite f
-      x = 0.5 * (lo + hi);
-      if (hi - lo <= 4e-16 * std::max(1.0, std::fabs(x))) return x;
-      continue;
-    }
-    const double step = std::fabs(x_new - x);
-    x = x_new;
-    // Newton converges quadratically: after a step below 1e-9 of x the error left is of the order of its square.
-    // (Relative to x, not to 1: the far tails live at t ~ 1e-20 and below.)
-    if (step <= 1e-9 * std::fabs(x)) return x;
-  }
-  return x;
-}
+// The step test of solve_increasing: Newton converges quadratically, so after a step below 1e-9 of x the error left
+// is of the order of its square; relative to x, not to 1 (floor 0), since the far tails live at t ~ 1e-20 and below.
+constexpr double kNewtonStep = 1e-9, kNewtonFloor = 0.0;
 
 }  // namespace
 
@@ -179,7 +159,7 @@ double StudentTVisibleSlopes::sample_y(double c, double sin_theta, double u, dou
                               : std::exp((std::log((k + 1.0) / c) + target) / (k + 1.0));
   if (!std::isnan(guess)) t0 = guess;
   if (!(t0 > 0.0 && t0 < t_top)) t0 = 0.5 * t_top;
-  return solve_increasing(f, 0.0, t_top, t0);
+  return solve_increasing(f, 0.0, t_top, t0, kNewtonStep, kNewtonFloor);
 }
 
 double StudentTVisibleSlopes::sample_x(double u, double guess) const {
@@ -195,7 +175,7 @@ double StudentTVisibleSlopes::sample_x(double u, double guess) const {
   };
   double t0 = std::isnan(guess) ? std::exp((std::log(k + 1.0) + target) / (k + 1.0)) : guess;
   if (!(t0 > 0.0 && t0 < kHalfPi)) t0 = 0.5 * kHalfPi;
-  const double t = solve_increasing(f, 0.0, kHalfPi, t0);
+  const double t = solve_increasing(f, 0.0, kHalfPi, t0, kNewtonStep, kNewtonFloor);
   return upper ? kHalfPi - t : t - kHalfPi;
 }
 
