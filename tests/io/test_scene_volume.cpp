@@ -8,21 +8,14 @@
 
 #include "scene/scene.h"
 
+#include "surface_scene.h"
+
 using namespace rb;
 
 namespace {
-Scene parse(const std::string& surface_json) {
-  return parse_scene(R"({"surface": )" + surface_json + "}", "test.json");
-}
-std::string error_of(const std::string& surface_json) {
-  try {
-    parse(surface_json);
-  } catch (const SceneError& e) {
-    return e.what();
-  }
-  return "";
-}
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+Scene parse(const std::string& surface_json) { return rbtest::parse_surface(surface_json); }
+std::string error_of(const std::string& surface_json) { return rbtest::surface_error(surface_json); }
+using rbtest::contains;
 }  // namespace
 
 TEST_CASE("surface.volume: Lambertian by default, rough_diffuse with its roughness") {

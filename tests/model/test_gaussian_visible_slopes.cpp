@@ -18,6 +18,7 @@
 #include "parallel/counter_rng.h"
 #include "model/gaussian_visible_slopes.h"
 #include "chi_square.h"
+#include "gauss_legendre_reference.h"
 
 using namespace rb;
 
@@ -25,29 +26,7 @@ namespace {
 
 constexpr double kSqrtPi = 1.7724538509055160273;
 
-// Gauss-Legendre nodes and weights on [-1, 1] (Newton on the Legendre recurrence).
-void gauss_legendre(int n, std::vector<double>& x, std::vector<double>& w) {
-  x.assign(n, 0.0);
-  w.assign(n, 0.0);
-  for (int i = 0; i < n; ++i) {
-    double z = std::cos(kPi * (i + 0.75) / (n + 0.5));
-    double dp = 0;
-    for (int it = 0; it < 100; ++it) {
-      double p0 = 1, p1 = 0;
-      for (int j = 1; j <= n; ++j) {
-        const double p2 = p1;
-        p1 = p0;
-        p0 = ((2.0 * j - 1.0) * z * p1 - (j - 1.0) * p2) / j;
-      }
-      dp = n * (z * p0 - p1) / (z * z - 1.0);
-      const double dz = p0 / dp;
-      z -= dz;
-      if (std::fabs(dz) < 1e-15) break;
-    }
-    x[i] = z;
-    w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
-  }
-}
+using rbtest::gauss_legendre;
 
 // Inverse of erf on (-1, 1), by bisection then Newton (test-side, independent of the sampler).
 double erf_inverse(double y) {

@@ -20,22 +20,15 @@
 #include "model/student_t_slopes.h"
 #include "model/tabulated_slopes.h"
 
+#include "sample_densities.h"
+
 using namespace rb;
 
 namespace {
 
 using DistPtr = std::shared_ptr<const SlopeDistribution>;
 
-// A measured-like radial density: a Gaussian core with a shoulder, sampled every 0.05 up to 4, ending at 0.
-std::shared_ptr<const TabulatedSlopes> make_tabulated() {
-  std::vector<double> r, w;
-  for (int j = 0; j <= 80; ++j) {
-    const double x = 0.05 * j;
-    r.push_back(x);
-    w.push_back(j == 80 ? 0.0 : 7.0 * (std::exp(-x * x) * (1.0 + 0.5 * x * x)));  // unnormalised on purpose
-  }
-  return std::make_shared<TabulatedSlopes>(r, w);
-}
+std::shared_ptr<const TabulatedSlopes> make_tabulated() { return rbtest::shouldered_tabulated_density(); }
 
 struct Named {
   std::string label;

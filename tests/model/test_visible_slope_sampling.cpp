@@ -30,22 +30,15 @@
 #include "model/tabulated_slopes.h"
 #include "parallel/counter_rng.h"
 
+#include "sample_densities.h"
+
 using namespace rb;
 
 namespace {
 
 using DistPtr = std::shared_ptr<const SlopeDistribution>;
 
-// A measured-like radial density: a Gaussian core with a shoulder, sampled every 0.05 up to 4, ending at 0.
-std::shared_ptr<const TabulatedSlopes> make_tabulated() {
-  std::vector<double> r, w;
-  for (int j = 0; j <= 80; ++j) {
-    const double x = 0.05 * j;
-    r.push_back(x);
-    w.push_back(j == 80 ? 0.0 : 7.0 * (std::exp(-x * x) * (1.0 + 0.5 * x * x)));
-  }
-  return std::make_shared<TabulatedSlopes>(r, w);
-}
+std::shared_ptr<const TabulatedSlopes> make_tabulated() { return rbtest::shouldered_tabulated_density(); }
 
 // A ring: most facets tilted by about 0.7, few flat ones; 25 samples up to 2.4, not 0 at the end (a cut-off).
 std::shared_ptr<const TabulatedSlopes> make_ring() {

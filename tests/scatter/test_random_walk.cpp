@@ -34,6 +34,7 @@
 #include "model/tabulated_slopes.h"
 #include "scatter/random_walk.h"
 #include "test_support.h"
+#include "gauss_legendre_reference.h"
 
 using namespace rb;
 
@@ -49,27 +50,7 @@ double first_order_closed_form(const WalkSurface& surface, Vec3 w_i, Vec3 w_o) {
   return rho * d * shadowing_over_cos_pair(m1, m2, 0.0, ShadowingCombination::smith_height_correlated) / 4.0;
 }
 
-void gauss_legendre(int n, std::vector<double>& x, std::vector<double>& w) {
-  x.assign(n, 0.0);
-  w.assign(n, 0.0);
-  for (int i = 0; i < n; ++i) {
-    double z = std::cos(kPi * (i + 0.75) / (n + 0.5)), dp = 0;
-    for (int it = 0; it < 100; ++it) {
-      double p0 = 1, p1 = 0;
-      for (int j = 1; j <= n; ++j) {
-        const double p2 = p1;
-        p1 = p0;
-        p0 = ((2.0 * j - 1.0) * z * p1 - (j - 1.0) * p2) / j;
-      }
-      dp = n * (z * p0 - p1) / (z * z - 1.0);
-      const double dz = p0 / dp;
-      z -= dz;
-      if (std::fabs(dz) < 1e-15) break;
-    }
-    x[i] = z;
-    w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
-  }
-}
+using rbtest::gauss_legendre;
 
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
