@@ -31,6 +31,8 @@ import tempfile
 import h5py
 import numpy as np
 
+from fit_summary import table_at
+
 TABLES = ["R1", "R2", "R3", "R4", "C1", "C2"]
 
 
@@ -103,11 +105,8 @@ def main():
         for t in TABLES:
             with open(os.path.join(source, "tables", "%s-learned.scene.json" % t)) as f:
                 scene = json.load(f)
-            with h5py.File(os.path.join(source, "tables", "%s-learned-fit.h5" % t), "r") as f:
-                k = int(np.argmin(np.abs(f["fit/observation_angle_deg"][()] - 1.0)))
-                measured = f["fit/measured"][()][k]
-                used = f["fit/used"][()][k] == 1
-                tan_gamma, beta = f["fit/tan_gamma"][()], f["fit/beta_deg"][()]
+            table = table_at(os.path.join(source, "tables", "%s-learned-fit.h5" % t))
+            measured, used, tan_gamma, beta = table["measured"], table["used"], table["tan_gamma"], table["beta_deg"]
             scene["outputs"] = {"rtable": {"observation_angles_deg": [1.0], "spectral": False}}
             surface = scene["surface"]
             r = np.array(surface["slopes"]["slope"], dtype=float)

@@ -16,8 +16,9 @@ import math
 import os
 import sys
 
-import h5py
 import numpy as np
+
+from fit_summary import table_at
 
 TABLES = ["R1", "R2", "R3", "R4", "C1", "C2"]
 
@@ -41,13 +42,10 @@ def main():
           "in the small cells | rounding floor |")
     print("|---|---|---|---|---|---|")
     for t in TABLES:
-        with h5py.File(os.path.join(source, "tables", "%s-learned-fit.h5" % t), "r") as f:
-            angles = f["fit/observation_angle_deg"][()]
-            k = int(np.argmin(np.abs(angles - 1.0)))
-            measured, fitted = f["fit/measured"][()][k], f["fit/fitted"][()][k]
-            used = f["fit/used"][()][k]
+        table = table_at(os.path.join(source, "tables", "%s-learned-fit.h5" % t))
+        measured, fitted = table["measured"], table["fitted"]
         resolution = printed_resolution(os.path.join(source, "data", "rtables", "%s.csv" % t))
-        cells = (used == 1) & np.isfinite(measured) & (measured > 0)
+        cells = table["used"] & np.isfinite(measured) & (measured > 0)
         e = np.log(fitted[cells] / measured[cells])
         printed = measured[cells] * 1e4
         small = printed < 10

@@ -17,8 +17,9 @@ import math
 import os
 import sys
 
-import h5py
 import numpy as np
+
+from fit_summary import table_at
 
 # (table, label, tan gamma range, beta range in degrees), two sets per table as docs/fit.md names them.
 SETS = [
@@ -54,11 +55,8 @@ def main():
           "Fresnel at δ (fit's n) | mean log residual |")
     print("|---|---|---|---|---|---|---|---|---|")
     for table, label, (t_lo, t_hi), (b_lo, b_hi) in SETS:
-        with h5py.File(os.path.join(source, "tables", "%s-learned-fit.h5" % table), "r") as f:
-            k = int(np.argmin(np.abs(f["fit/observation_angle_deg"][()] - 1.0)))
-            residual = f["fit/relative_residual"][()][k]
-            used = f["fit/used"][()][k] == 1
-            tan_gamma, beta = f["fit/tan_gamma"][()], f["fit/beta_deg"][()]
+        fit = table_at(os.path.join(source, "tables", "%s-learned-fit.h5" % table))
+        residual, used, tan_gamma, beta = fit["relative_residual"], fit["used"], fit["tan_gamma"], fit["beta_deg"]
         with open(os.path.join(source, "tables", "%s-learned.scene.json" % table)) as f:
             n = json.load(f)["surface"]["n"]
         rows = []

@@ -67,6 +67,19 @@ def fields(path):
         }
 
 
+def table_at(path, angle_deg=1.0):
+    """The fitted table of FIT.h5 at the observation angle nearest angle_deg, for the study scripts that work on
+    cells: a dict of measured, fitted, relative_residual (29 x 20 arrays), used (bool, the fitted cells), tan_gamma
+    and beta_deg."""
+    with h5py.File(path, "r") as f:
+        fit = f["fit"]
+        k = int(np.argmin(np.abs(fit["observation_angle_deg"][()] - angle_deg)))
+        table = {name: fit[name][()][k] for name in ("measured", "fitted", "relative_residual")}
+        table["used"] = fit["used"][()][k] == 1
+        table["tan_gamma"], table["beta_deg"] = fit["tan_gamma"][()], fit["beta_deg"][()]
+    return table
+
+
 def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
